@@ -1,0 +1,518 @@
+"""Isothermal Newtonian line-contact EHL solver (full Newton, dense Jacobian).
+
+Equations (seed 000, "The Five Basic Equations of EHL"), in the standard
+dimensionless form of tribology.md section 3.4 (Huang, Newton-Raphson code
+``14.2.2.1``):
+
+* X = x/b, P = p/p_H, H = h R / b^2, eta_bar = eta/eta0, rho_bar = rho/rho0;
+  b = R sqrt(8W/pi), p_H = E' sqrt(W/(2 pi))   (Hertz, tribology.md §3.1)
+* Reynolds:  d/dX(eps dP/dX) = d(rho_bar H)/dX,
+  eps = rho_bar H^3 / (eta_bar lam),  lam = 3 pi^2 U / (4 W^2)
+  (seed 000 eq. "Reynolds" with epsilon = rho h^3/(12 eta lambda); tribology.md §3.4)
+* Film: H = H0 + X^2/2 - (1/pi) int P(S) ln|X - S| dS   (seed 000 film-thickness
+  equation; piecewise-constant ln kernel AK_k of tribology.md §3.4)
+* Roelands: eta = eta0 exp{(ln eta0 + 9.67)[(1 + 5.1e-9 p)^Z - 1]},
+  Z = alpha / (5.1e-9 (ln eta0 + 9.67))   (seed 000 viscosity-pressure eq.)
+* Dowson-Higginson: rho/rho0 = 1 + 0.6e-9 p / (1 + 1.7e-9 p)   (seed 000)
+* Load balance: int P dX = pi/2   (seed 000 w = int p dx, tribology.md §3.4)
+* Cavitation: P = 0 at inlet and outlet and P >= 0 (seed 000 boundary
+  conditions); the outlet free boundary is found by an active set: nodes
+  downstream of the first non-positive pressure behind the pressure maximum
+  are fixed at P = 0 and the boundary advances while the Reynolds residual at
+  the first cavitated node is positive (the flow still "wants" pressure),
+  which converges to the Reynolds (Swift-Stieber) condition P = dP/dX = 0.
+
+Discretisation: the seed 000 scheme (central Poiseuille term with
+eps_{i+-1/2} = (eps_i + eps_{i+-1})/2, first-order upwind wedge term), uniform
+grid. Unknowns P_1..P_{N-2} and H0; the Jacobian is dense (elastic kernel),
+including d(eps)/dP through eta, rho and H. Convergence: seed 000's
+sum|P^{k+1} - P^k| / sum|P^k| <= sigma (1e-6) together with a reported
+residual (max scaled Reynolds residual and load-balance error).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+import scipy.linalg as sla
+
+__all__ = ["EHLResult", "EHLConvergenceError", "solve_ehl", "hertz", "dimensionless_groups",
+           "pan_hamrock", "dowson_higginson", "dowson_toyoda", "roelands", "dowson_higginson_density",
+           "kernel_matrix", "roelands_Z"]
+
+P_R = 1.96e8      # Roelands reference pressure, 1/5.1e-9 Pa (seed 000, tribology.md §3.3)
+
+
+class EHLConvergenceError(RuntimeError):
+    """Raised when the Newton iteration fails; carries ``residual`` and ``iterations``."""
+
+    def __init__(self, msg, residual=float("nan"), iterations=0, rel_change=float("nan")):
+        super().__init__(f"{msg} (residual={residual:.3e}, iterations={iterations}, "
+                         f"rel_change={rel_change:.3e})")
+        self.residual = residual
+        self.iterations = iterations
+        self.rel_change = rel_change
+
+
+# ---- closed forms -------------------------------------------------------------
+
+def dimensionless_groups(w, R, u_m, Ep, eta0, alpha):
+    """W = w/(E'R), U = eta0 u_m/(E'R), G = alpha E' (tribology.md §3.1; u_m = (u1+u2)/2)."""
+    return w / (Ep * R), eta0 * u_m / (Ep * R), alpha * Ep
+
+
+def hertz(w, R, Ep):
+    """Hertz line contact: b = sqrt(8 w R/(pi E')), p_H = 2 w/(pi b)  (tribology.md §3.1)."""
+    b = math.sqrt(8.0 * w * R / (math.pi * Ep))
+    return b, 2.0 * w / (math.pi * b)
+
+
+def pan_hamrock(W, U, G):
+    """Pan & Hamrock (1989) fits, Hamrock eqs. 18.72/18.74/18.75 (tribology.md §3.2), h/R.
+
+    Returns dict with Hmin, Hc (h/R) and Xmin (x/R of h_min), Psk, Xs (spike)."""
+    return {
+        "Hmin": 1.714 * W**-0.128 * U**0.694 * G**0.568,    # eq. 18.72
+        "Hc": 2.922 * W**-0.166 * U**0.692 * G**0.470,      # eq. 18.74
+        "Xmin": 1.439 * W**0.548 * U**-0.011 * G**0.026,    # eq. 18.75
+        "Psk": 0.648 * W**0.185 * U**0.275 * G**0.391,      # eq. 18.70 (p_sk/E')
+        "Xs": 1.111 * W**0.606 * U**-0.021 * G**0.077,      # eq. 18.71
+    }
+
+
+def dowson_higginson(W, U, G):
+    """Dowson-Higginson minimum film H_min = 2.65 U^0.7 G^0.54 W^-0.13 (h/R; seed 000)."""
+    return 2.65 * U**0.70 * G**0.54 * W**-0.13
+
+
+def dowson_toyoda(W, U, G):
+    """Dowson-Toyoda central film H_c = 3.06 U^0.69 G^0.56 W^-0.10 (h/R; seed 000, seed 003)."""
+    return 3.06 * U**0.69 * G**0.56 * W**-0.10
+
+
+def roelands_Z(eta0, alpha):
+    """Z = alpha / (5.1e-9 (ln eta0 + 9.67))   (seed 000)."""
+    return alpha * P_R / (math.log(eta0) + 9.67)
+
+
+def roelands(p, eta0, Z):
+    """eta/eta0 = exp{(ln eta0 + 9.67)[(1 + p/p_r)^Z - 1]}   (seed 000, tribology.md §3.3)."""
+    A = math.log(eta0) + 9.67
+    return np.exp(A * ((1.0 + np.asarray(p) / P_R) ** Z - 1.0))
+
+
+def dowson_higginson_density(p):
+    """rho/rho0 = 1 + 0.6e-9 p / (1 + 1.7e-9 p)   (seed 000)."""
+    p = np.asarray(p)
+    return 1.0 + 0.6e-9 * p / (1.0 + 1.7e-9 * p)
+
+
+@lru_cache(maxsize=8)
+def _kernel(N, dX):
+    k = np.arange(N, dtype=float)
+    kp, km = k + 0.5, np.abs(k - 0.5)
+    # AK_k = int_{k-1/2}^{k+1/2} ln|t| dt  (tribology.md §3.4)
+    AK = kp * (np.log(kp) - 1.0) - np.where(k == 0, -1.0, 1.0) * km * (np.log(km) - 1.0)
+    col = -(dX / math.pi) * (AK + math.log(dX))
+    Dm = sla.toeplitz(col)
+    Dm.setflags(write=False)
+    return Dm
+
+
+def kernel_matrix(X):
+    """Elastic influence matrix V = D P for a uniform grid X (piecewise-constant P),
+    D_ij = -(dX/pi)(AK_|i-j| + ln dX), V(X) = -(1/pi) int P ln|X-S| dS (tribology.md §3.4)."""
+    X = np.asarray(X)
+    return _kernel(len(X), float(X[1] - X[0]))
+
+
+# ---- result -------------------------------------------------------------------
+
+@dataclass
+class EHLResult:
+    """Converged EHL solution. Dimensional fields in SI; profiles dimensionless."""
+
+    X: np.ndarray
+    P: np.ndarray
+    H: np.ndarray
+    H0: float
+    b: float
+    pH: float
+    R: float
+    w: float
+    u_m: float
+    W: float
+    U: float
+    G: float
+    lam: float
+    Z: float
+    eta0: float
+    alpha: float
+    Ep: float
+    iterations: int
+    residual: float
+    load_error: float
+    rel_change: float
+    k_cav: int = -1
+    extra: dict = field(default_factory=dict)
+
+    # film thickness -----------------------------------------------------------
+    @property
+    def h(self):
+        """Film thickness h = H b^2 / R [m]."""
+        return self.H * self.b**2 / self.R
+
+    @property
+    def p(self):
+        return self.P * self.pH
+
+    @property
+    def x(self):
+        return self.X * self.b
+
+    @property
+    def H_c(self):
+        """Central film (X = 0), dimensionless H."""
+        return float(np.interp(0.0, self.X, self.H))
+
+    @property
+    def h_c(self):
+        return self.H_c * self.b**2 / self.R
+
+    @property
+    def i_min(self):
+        return int(np.argmin(self.H))
+
+    @property
+    def H_min(self):
+        """Minimum film (parabolic refinement around the grid minimum)."""
+        return _parabolic_extremum(self.X, self.H, self.i_min)[1]
+
+    @property
+    def X_min(self):
+        return _parabolic_extremum(self.X, self.H, self.i_min)[0]
+
+    @property
+    def h_min(self):
+        return self.H_min * self.b**2 / self.R
+
+    @property
+    def x_min(self):
+        return self.X_min * self.b
+
+    @property
+    def P_max(self):
+        return float(self.P.max())
+
+    @property
+    def p_max(self):
+        return self.P_max * self.pH
+
+    @property
+    def spike(self):
+        """Second pressure peak: the highest local maximum of P at X > 0.3 that stands
+        above the neighbouring pressure towards the centre (a local max distinct from the
+        central dome). Returns (found, X_spike, P_spike)."""
+        P, X = self.P, self.X
+        i = np.arange(1, len(P) - 1)
+        lm = i[(P[i] > P[i - 1]) & (P[i] >= P[i + 1]) & (X[i] > 0.3)]
+        if len(lm) == 0:
+            return False, float("nan"), float("nan")
+        j = lm[np.argmax(P[lm])]
+        xs, ps = _parabolic_extremum(X, P, j)
+        return True, xs, ps
+
+    @property
+    def hc_over_R(self):
+        return self.h_c / self.R
+
+    @property
+    def hmin_over_R(self):
+        return self.h_min / self.R
+
+    def film_stiffness_global(self, L):
+        """Seed 000 "global oil-film method": k = sum_j p_j L dx / h_j
+        = p_H L (R/b) sum_j P_j dX / H_j over the pressurised nodes [N/m].
+        A secant (parallel-spring) stiffness, ~ F/h_c (tribology.md §6)."""
+        dX = self.X[1] - self.X[0]
+        return float(self.pH * L * self.R / self.b * np.sum(self.P * dX / self.H))
+
+    def to_dataset(self):
+        """xarray Dataset with profiles over X and scalar results (units attrs everywhere)."""
+        import xarray as xr
+        found, xs, ps = self.spike
+        sc = lambda v, u, ln="": ((), float(v), {"units": u, "long_name": ln})  # noqa: E731
+        ds = xr.Dataset(
+            {
+                "P": ("X", self.P, {"units": "1", "long_name": "pressure p/p_H"}),
+                "H": ("X", self.H, {"units": "1", "long_name": "film thickness h R / b^2"}),
+                "p": ("X", self.p, {"units": "Pa", "long_name": "pressure"}),
+                "h": ("X", self.h, {"units": "m", "long_name": "film thickness"}),
+                "h_c": sc(self.h_c, "m", "central film thickness (x=0)"),
+                "h_min": sc(self.h_min, "m", "minimum film thickness"),
+                "x_min": sc(self.x_min, "m", "position of h_min"),
+                "X_min": sc(self.X_min, "1", "position of h_min / b"),
+                "p_max": sc(self.p_max, "Pa", "maximum pressure"),
+                "spike_found": sc(int(found), "1", "second pressure peak found"),
+                "p_spike": sc(ps * self.pH if found else np.nan, "Pa", "second pressure peak"),
+                "X_spike": sc(xs, "1", "second pressure peak position / b"),
+                "pH": sc(self.pH, "Pa", "Hertz maximum pressure"),
+                "b": sc(self.b, "m", "Hertz half-width"),
+                "H0": sc(self.H0, "1", "film constant"),
+                "w": sc(self.w, "N/m", "load per unit width"),
+                "R": sc(self.R, "m", "equivalent radius"),
+                "u_m": sc(self.u_m, "m/s", "entrainment (mean) velocity"),
+                "W": sc(self.W, "1", "load parameter w/(E'R)"),
+                "U": sc(self.U, "1", "speed parameter eta0 u_m/(E'R)"),
+                "G": sc(self.G, "1", "material parameter alpha E'"),
+                "iterations": sc(self.iterations, "1", "Newton iterations"),
+                "residual": sc(self.residual, "1", "max scaled Reynolds residual"),
+                "load_error": sc(self.load_error, "1", "relative load-balance error"),
+            },
+            coords={"X": ("X", self.X, {"units": "1", "long_name": "x / b"}),
+                    "x": ("X", self.x, {"units": "m", "long_name": "x"})},
+            attrs={"solver": "gearti.physics.ehl.solve_ehl (full Newton, dense Jacobian)",
+                   "Z_roelands": self.Z, "lambda_bar": self.lam},
+        )
+        return ds
+
+
+def _parabolic_extremum(X, Y, i):
+    if i <= 0 or i >= len(Y) - 1:
+        return float(X[i]), float(Y[i])
+    y0, y1, y2 = Y[i - 1], Y[i], Y[i + 1]
+    den = y0 - 2 * y1 + y2
+    if den == 0:
+        return float(X[i]), float(y1)
+    d = 0.5 * (y0 - y2) / den
+    d = max(-1.0, min(1.0, d))
+    dX = X[1] - X[0]
+    return float(X[i] + d * dX), float(y1 - 0.25 * (y0 - y2) * d)
+
+
+# ---- solver -------------------------------------------------------------------
+
+def _initial_guess(X, W, U, G, Dm):
+    P = np.sqrt(np.clip(1.0 - X**2, 0.0, None))
+    P[0] = P[-1] = 0.0
+    dX = X[1] - X[0]
+    P *= (math.pi / 2) / (dX * P.sum())
+    # Pan-Hamrock central film as target H(0); H = (h/R) pi / (8 W)
+    Hc = pan_hamrock(W, U, G)["Hc"] * math.pi / (8.0 * W)
+    V = Dm @ P
+    i0 = int(np.argmin(np.abs(X)))
+    H0 = Hc - X[i0] ** 2 / 2 - V[i0]
+    return P, H0
+
+
+def _outlet_guess(X, P, W, U, G, R, b):
+    """Initial outlet (cavitation) index: Pan-Hamrock X_min (x/R, eq. 18.75) scaled to x/b,
+    moved downstream by the gap between the minimum and the Hertz edge."""
+    xm = pan_hamrock(W, U, G)["Xmin"] * R / b
+    xc = 1.0 + 0.5 * max(1.0 - xm, 0.0)
+    k = int(np.searchsorted(X, xc))
+    return int(min(max(k, int(np.argmax(P)) + 1), len(X) - 1))
+
+
+def solve_ehl(w, R, u_m, Ep, eta0, alpha, *, N=1000, X_in=-4.5, X_out=1.5, tol=1e-6,
+              max_iter=80, Z=None, guess=None, res_tol=1e-6, coarse=True, verbose=False):
+    """Solve the isothermal Newtonian line-contact EHL problem.
+
+    Parameters
+    ----------
+    w : load per unit width [N/m]; R : equivalent radius [m];
+    u_m : entrainment (mean) velocity (u1+u2)/2 [m/s]; Ep : reduced modulus E' [Pa]
+    (Hamrock); eta0 [Pa s]; alpha : pressure-viscosity coefficient [1/Pa]
+    (sets Roelands Z unless ``Z`` is given); N nodes on X in [X_in, X_out];
+    tol : seed 000's sigma on sum|dP|/sum|P|; res_tol : bound on the final
+    scaled residual max|F_i| / max|d(rho H)/dX| on the pressurised nodes;
+    guess : (P, H0) or an EHLResult (interpolated onto this grid);
+    coarse : without a guess, first solve on a grid of ~N/4 nodes (grid sequencing).
+
+    Returns an :class:`EHLResult`; raises :class:`EHLConvergenceError` with the
+    residual on failure.
+    """
+    W, U, G = dimensionless_groups(w, R, u_m, Ep, eta0, alpha)
+    b, pH = hertz(w, R, Ep)
+    lam = 3.0 * math.pi**2 * U / (4.0 * W**2)        # tribology.md §3.4
+    if Z is None:
+        Z = roelands_Z(eta0, alpha)
+    N = int(N)
+    if N < 50:
+        raise ValueError(f"N={N} must be >= 50")
+    X = np.linspace(X_in, X_out, N)
+    dX = X[1] - X[0]
+    Dm = _kernel(N, float(dX))
+    k_cav = None
+    it_coarse = 0
+    if guess is None and coarse and N >= 400:
+        g = solve_ehl(w, R, u_m, Ep, eta0, alpha, N=max(N // 4, 150), X_in=X_in, X_out=X_out, tol=tol,
+                      max_iter=max_iter, Z=Z, res_tol=res_tol, coarse=True, verbose=verbose)
+        guess = g
+        it_coarse = g.iterations + g.extra.get("iterations_coarse", 0)
+    if guess is None:
+        P, H0 = _initial_guess(X, W, U, G, Dm)
+    else:
+        if isinstance(guess, EHLResult):
+            gX, gP, H0 = guess.X, guess.P, guess.H0
+            # keep the film, not H0: H0 shifts with the kernel discretisation
+            gH = guess.H
+        else:
+            gP, H0 = np.asarray(guess[0], float), float(guess[1])
+            gX, gH = X if len(gP) == N else np.linspace(X_in, X_out, len(gP)), None
+        P = np.interp(X, gX, gP)
+        if gH is not None:
+            H0 = float(np.interp(0.0, gX, gH) - np.interp(0.0, X, Dm @ np.clip(P, 0, None)))
+        ipk = int(np.argmax(P))
+        nz = np.nonzero(P[ipk:] <= 0.0)[0]
+        k_cav = ipk + int(nz[0]) if len(nz) else N - 1
+    P = np.clip(P, 0.0, None)
+    P[0] = P[-1] = 0.0
+    if k_cav is None:
+        k_cav = _outlet_guess(X, P, W, U, G, R, b)
+    res = _newton(X, Dm, P, H0, k_cav, pH, lam, Z, math.log(eta0) + 9.67, tol, res_tol, max_iter, verbose)
+    P, H, H0, it, resid, rel, k_cav, history, nfac = res
+    load_err = abs(dX * P.sum() - math.pi / 2) / (math.pi / 2)
+    return EHLResult(X=X, P=P, H=H, H0=H0, b=b, pH=pH, R=R, w=w, u_m=u_m, W=W, U=U, G=G, lam=lam, Z=Z,
+                     eta0=eta0, alpha=alpha, Ep=Ep, iterations=it, residual=resid, load_error=load_err,
+                     rel_change=rel, k_cav=k_cav,
+                     extra={"history": history, "iterations_coarse": it_coarse, "factorizations": nfac})
+
+
+def _newton(X, Dm, P, H0, k_cav, pH, lam, Z, A, tol, res_tol, max_iter, verbose):
+    """Newton iteration on (P_1..P_{n-2}, H0) with the outlet active set; see module doc."""
+    n = len(X)
+    dX = X[1] - X[0]
+    X2 = X**2 / 2
+    idx = np.arange(n - 1)
+    idx_all = np.arange(n)
+
+    def evaluate(P, H0, jac):
+        p = pH * P
+        t = 1.0 + p / P_R
+        tz = t**Z
+        eta = np.exp(A * (tz - 1.0))                        # Roelands (seed 000)
+        den = 1.0 + 1.7e-9 * p
+        rho = 1.0 + 0.6e-9 * p / den                        # Dowson-Higginson (seed 000)
+        H = H0 + X2 + Dm @ P                                # film equation (seed 000)
+        eps = rho * H**3 / (eta * lam)                      # Reynolds coefficient
+        eh = 0.5 * (eps[:-1] + eps[1:])
+        dP = np.diff(P)
+        rH = rho * H
+        F = np.zeros(n)
+        Af = eh * dP
+        # seed 000 discretised Reynolds equation
+        F[1:-1] = (Af[1:] - Af[:-1]) / dX**2 - (rH[1:-1] - rH[:-2]) / dX
+        if not jac:
+            return F, H, rH, None
+        dlneta = A * Z * tz / t * (pH / P_R)                # d ln(eta_bar)/dP
+        drho = 0.6e-9 * pH / den**2                         # d rho_bar/dP
+        # d eps_j / dP_k = e_j delta_jk + (3 eps_j / H_j) D_jk
+        e = eps * (drho / rho - dlneta)
+        c3 = 3.0 * eps / H
+        Me = c3[:, None] * Dm
+        Me[idx_all, idx_all] += e
+        dA = 0.5 * (Me[:-1] + Me[1:])
+        dA *= dP[:, None]
+        dA[idx, idx] -= eh
+        dA[idx, idx + 1] += eh
+        MrH = rho[:, None] * Dm
+        MrH[idx_all, idx_all] += drho * H
+        J = np.empty((n + 1, n + 1))
+        J[1:-2, :-1] = (dA[1:] - dA[:-1]) / dX**2 - (MrH[1:-1] - MrH[:-2]) / dX
+        dA0 = dP * 0.5 * (c3[:-1] + c3[1:])
+        J[1:-2, -1] = (dA0[1:] - dA0[:-1]) / dX**2 - (rho[1:-1] - rho[:-2]) / dX
+        return F, H, rH, J
+
+    history = []
+    rel = np.inf
+    resid = np.inf
+    stride = 1
+    lu = None
+    nfac = 0
+    it = 0
+    for it in range(1, max_iter + 1):
+        need_jac = lu is None or rel > 1e-3
+        F, H, rH, J = evaluate(P, H0, need_jac)
+        if np.any(H <= 0) or not np.all(np.isfinite(F)):
+            raise EHLConvergenceError("film thickness became non-positive / non-finite",
+                                      residual=resid, iterations=it, rel_change=rel)
+        flux_scale = max(float(np.max(np.abs(np.diff(rH)))) / dX, 1e-300)
+        rhs = -F
+        fixed = np.concatenate(([0], idx_all[k_cav:]))       # P_0 = 0 and the cavitated tail
+        rhs[fixed] = -P[fixed]
+        rhs_full = np.append(rhs, math.pi / 2 - dX * P.sum())   # load balance dX sum P = pi/2
+        free = np.ones(n, bool)
+        free[fixed] = False
+        resid = float(np.max(np.abs(F[free]))) / flux_scale
+        if need_jac:
+            J[fixed, :] = 0.0
+            J[fixed, fixed] = 1.0
+            J[-1, :] = 0.0
+            J[-1, 1:-1] = dX
+            scale = np.abs(J).max(axis=1)                    # row equilibration
+            try:
+                lu = sla.lu_factor(J / scale[:, None], check_finite=False, overwrite_a=True)
+            except (sla.LinAlgError, ValueError) as exc:
+                raise EHLConvergenceError(f"singular Jacobian ({exc})", residual=resid, iterations=it,
+                                          rel_change=rel)
+            nfac += 1
+            lu_fixed = k_cav
+        if lu_fixed != k_cav:
+            lu = None
+            continue
+        d = sla.lu_solve(lu, rhs_full / scale, check_finite=False)
+        dPv, dH0 = d[:-1], d[-1]
+        omega = 1.0                                          # damp only to keep H > 0
+        dH = dH0 + Dm @ dPv
+        for _ in range(30):
+            if np.all(H + omega * dH > 0):
+                break
+            omega *= 0.5
+        Pn = P + omega * dPv
+        H0 += omega * dH0
+        Pn[0] = Pn[-1] = 0.0
+        Pn[k_cav:] = 0.0
+        changed = False
+        ipk = int(np.argmax(Pn))
+        # outlet free boundary (Reynolds condition), adjusted once the inner Newton has
+        # settled: shrink to the first non-positive pressure behind the maximum, or advance
+        # (doubling stride) while the residual at the first cavitated node is positive.
+        settle = np.abs(Pn - P).sum() / max(np.abs(Pn).sum(), 1e-300) < 1e-2
+        neg = np.nonzero(Pn[ipk + 1:k_cav] <= 0.0)[0]
+        if settle and len(neg):
+            k_cav, changed, stride = ipk + 1 + int(neg[0]), True, 1
+            Pn[k_cav:] = 0.0
+        Pn = np.maximum(Pn, 0.0)
+        rel = np.abs(Pn - P).sum() / max(np.abs(Pn).sum(), 1e-300)
+        P = Pn
+        if settle and not changed and k_cav < n - 1:
+            if evaluate(P, H0, False)[0][k_cav] > 0:
+                k_cav = min(k_cav + stride, n - 1)
+                stride *= 2
+                changed = True
+            else:
+                stride = 1
+        if changed:
+            lu = None
+        history.append((rel, resid))
+        if verbose:
+            print(f"n {n} it {it:3d} rel {rel:.3e} res {resid:.3e} H0 {H0:.5f} w {omega} k_cav {k_cav} "
+                  f"jac {need_jac}")
+        if not np.isfinite(rel):
+            raise EHLConvergenceError("non-finite update", residual=resid, iterations=it, rel_change=rel)
+        if rel <= tol and not changed and resid <= res_tol:
+            break
+    else:
+        raise EHLConvergenceError("Newton iteration did not converge", residual=resid, iterations=max_iter,
+                                  rel_change=rel)
+    F, H, rH, _ = evaluate(P, H0, False)
+    flux_scale = max(float(np.max(np.abs(np.diff(rH)))) / dX, 1e-300)
+    free = P > 0
+    free[0] = free[-1] = False
+    resid = float(np.max(np.abs(F[free]))) / flux_scale if free.any() else 0.0
+    if resid > res_tol:
+        raise EHLConvergenceError("final residual above res_tol", residual=resid, iterations=it, rel_change=rel)
+    return P, H, H0, it, resid, rel, k_cav, history, nfac
