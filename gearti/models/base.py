@@ -147,11 +147,14 @@ class GearModel:
             out[self.canonical(k)] = v
         return out
 
-    def pack(self, values: Mapping[str, np.ndarray | float], shape: Sequence[int] = ()) -> np.ndarray:
+    def pack(self, values: Mapping[str, np.ndarray | float], shape: Sequence[int] | None = None) -> np.ndarray:
         """Parameter array of shape ``shape + (n_params,)`` from a mapping
-        of broadcastable arrays (missing names take defaults)."""
+        of broadcastable arrays (missing names take defaults; ``shape``
+        defaults to the broadcast shape of the values)."""
         full = self.defaults()
         full.update({self.canonical(k): v for k, v in values.items()})
+        if shape is None:
+            shape = np.broadcast_shapes(*(np.shape(v) for v in full.values()))
         cols = [np.broadcast_to(np.asarray(full[p.name], dtype=np.float64), tuple(shape)) for p in self.params]
         return np.ascontiguousarray(np.stack(cols, axis=-1))
 

@@ -1,0 +1,145 @@
+"""``gearti ehl`` and ``gearti stiffness`` subcommands.
+
+Wire into the main CLI with::
+
+    from gearti.physics.cli import add_subcommands
+    add_subcommands(subparsers)      # subparsers = parser.add_subparsers(...)
+    args = parser.parse_args(); args.func(args)
+
+Each subcommand sets ``func`` (via ``set_defaults``) and writes a Dataset (``.nc`` through
+xarray's scipy/netCDF3 engine, or a zarr store when the path ends in ``.zarr``) and a PNG.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+__all__ = ["add_subcommands", "main", "write_dataset"]
+
+
+def write_dataset(ds, path):
+    """Write ``ds`` to .nc (scipy engine) or .zarr; returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    ds = ds.copy()
+    for k, v in list(ds.attrs.items()):          # netCDF3 attrs: numbers or strings only
+        if isinstance(v, bool):
+            ds.attrs[k] = int(v)
+    if path.suffix == ".zarr":
+        ds.to_zarr(path, mode="w")
+    else:
+        ds.to_netcdf(path, engine="scipy")
+    return path
+
+
+def _presets(name):
+    from . import geometry as g
+    if name == "seed000":
+        return g.seed000_table3(), g.seed000_lubricant(), g.seed000_operating()
+    if name == "seed003":
+        return g.seed003_table1(), g.seed003_lubricant(), g.seed003_operating()
+    raise SystemExit(f"unknown preset {name!r} (seed000, seed003)")
+
+
+def _common(p):
+    p.add_argument("--preset", default="seed000", help="seed000 (Table 3) or seed003 (Table 1)")
+    p.add_argument("--rpm", type=float, default=None, help="pinion speed n1 [rpm]")
+    p.add_argument("--torque", type=float, default=None, help="pinion torque T1 [N m]")
+    p.add_argument("--eta0", type=float, default=None, help="ambient viscosity [Pa s]")
+    p.add_argument("--alpha", type=float, default=None, help="pressure-viscosity coefficient [1/Pa]")
+    p.add_argument("--nodes", type=int, default=600, help="EHL grid nodes")
+    p.add_argument("--out", default="ehl.nc", help="output Dataset (.nc or .zarr)")
+    p.add_argument("--png", default=None, help="output figure (default: <out>.png)")
+
+
+def _inputs(args):
+    import dataclasses
+    gear, lub, op = _presets(args.preset)
+    if args.rpm is not None:
+        op = dataclasses.replace(op, n1=args.rpm)
+    if args.torque is not None:
+        op = dataclasses.replace(op, T1=args.torque)
+    if args.eta0 is not None:
+        lub = dataclasses.replace(lub, eta0=args.eta0)
+    if args.alpha is not None:
+        lub = dataclasses.replace(lub, alpha_pv=args.alpha)
+    return gear, lub, op
+
+
+def _png(args):
+    return Path(args.png) if args.png else Path(str(args.out) + ".png")
+
+
+def cmd_ehl(args):
+    """Single EHL solve (seed 000 Table 1 case or a gear position) or the whole mesh."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from .ehl import solve_ehl
+    from .mesh import ehl_along_mesh, solve_at
+    from . import plots
+    if args.case == "table1":
+        # seed 000 Tables 1 and 2
+        r = solve_ehl(5e5, 0.015, 1.0, 2.2e11, 0.06, 22.6e-9, N=args.nodes)
+        ds, fig = r.to_dataset(), plots.plot_ehl(r)
+    else:
+        gear, lub, op = _inputs(args)
+        if args.case == "mesh":
+            ds = ehl_along_mesh(gear, lub, op, n=args.positions, N=args.nodes)
+            fig = plots.plot_mesh_ehl(ds)
+        else:
+            r = solve_at(gear, lub, op, position=args.case, N=args.nodes)
+            ds, fig = r.to_dataset(), plots.plot_ehl(r)
+    write_dataset(ds, args.out)
+    fig.savefig(_png(args), dpi=120, bbox_inches="tight")
+    print(f"wrote {args.out} and {_png(args)}")
+    return 0
+
+
+def cmd_stiffness(args):
+    """Mesh, oil-film and combined stiffness over one mesh period with its Fourier fit."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from .stiffness import combined_stiffness
+    from . import plots
+    gear, lub, op = _inputs(args)
+    cs = combined_stiffness(gear, lub, op, n_phase=args.phases, film=args.film, condition=args.condition,
+                            N=args.nodes, order=args.order)
+    write_dataset(cs, args.out)
+    fig = plots.plot_stiffness(cs)
+    fig.savefig(_png(args), dpi=120, bbox_inches="tight")
+    print(f"k_av = {cs.attrs['k_av_N_per_m']:.4e} N/m, k_ha/k_av = {cs.attrs['k_ha_over_k_av']:.4f}")
+    print(f"wrote {args.out} and {_png(args)}")
+    return 0
+
+
+def add_subcommands(subparsers):
+    """Register ``ehl`` and ``stiffness`` on an argparse subparsers object."""
+    p = subparsers.add_parser("ehl", help="line-contact EHL solve (seed 000 Table 1, a gear position, or the mesh)")
+    _common(p)
+    p.add_argument("--case", default="table1",
+                   help="table1 (seed 000 Tables 1-2), pitch, A, B, D, E, or mesh (whole line of action)")
+    p.add_argument("--positions", type=int, default=60, help="positions along the mesh for --case mesh")
+    p.set_defaults(func=cmd_ehl)
+    q = subparsers.add_parser("stiffness", help="combined (Ishikawa + oil film) mesh stiffness and Fourier fit")
+    _common(q)
+    q.set_defaults(out="stiffness.nc")
+    q.add_argument("--film", default="global", choices=["global", "fd", "tangent", "none"])
+    q.add_argument("--condition", default="lubricated", choices=["lubricated", "oil_deficient"])
+    q.add_argument("--phases", type=int, default=64, help="samples over one mesh period")
+    q.add_argument("--order", type=int, default=8, help="Fourier order")
+    q.set_defaults(func=cmd_stiffness)
+    return subparsers
+
+
+def main(argv=None):
+    """Stand-alone entry: python -m gearti.physics.cli {ehl,stiffness} ..."""
+    parser = argparse.ArgumentParser(prog="gearti-physics")
+    sub = parser.add_subparsers(dest="command", required=True)
+    add_subcommands(sub)
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
