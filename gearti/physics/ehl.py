@@ -42,7 +42,7 @@ __all__ = ["EHLResult", "EHLConvergenceError", "solve_ehl", "hertz", "dimensionl
            "pan_hamrock", "dowson_higginson", "dowson_toyoda", "roelands", "dowson_higginson_density",
            "kernel_matrix", "roelands_Z"]
 
-P_R = 1.96e8      # Roelands reference pressure, 1/5.1e-9 Pa (seed 000, tribology.md §3.3)
+P_R = 1.0 / 5.1e-9   # Roelands reference pressure 1.96e8 Pa, written as 1/5.1e-9 as in seed 000
 
 
 class EHLConvergenceError(RuntimeError):

@@ -94,7 +94,9 @@ class SpurPair:
     ha addendum coefficient; c clearance coefficient; x1, x2 profile-shift
     coefficients; B face width [m]; E1, E2 [Pa], nu1, nu2; E_prime (optional
     override of the Hamrock reduced modulus, Pa; seed 000 gives E' directly);
-    rho_s steel density [kg/m^3] for inertia of solid disc blanks.
+    rho_s steel density [kg/m^3] for inertia of solid disc blanks; ha_tool
+    addendum coefficient of the generating rack (default ha), which sets the start of
+    the generated involute (undercut and interference checks).
     """
 
     z1: int = 36
@@ -113,6 +115,7 @@ class SpurPair:
     E_prime: float | None = None
     rho_s: float = 7850.0
     name: str = "custom"
+    ha_tool: float | None = None
 
     def __post_init__(self):
         for nm in ("z1", "z2"):
@@ -134,6 +137,8 @@ class SpurPair:
         if self.E_prime is not None:
             _check("E_prime", self.E_prime, 1e9, 2e12)
         _check("rho_s", self.rho_s, 100.0, 30000.0)
+        if self.ha_tool is not None:
+            _check("ha_tool", self.ha_tool, 0.5, 1.5)
         self._validate_geometry()
 
     # ---- derived quantities -------------------------------------------------
@@ -251,10 +256,14 @@ class SpurPair:
     def s_form(self, which):
         """Start of the generated involute (rack-generated, no undercut):
         distance from the base tangent point, r sin a - (ha + c_f - x) m / sin a,
-        with the rack tip line at ha (the rack tip radius is neglected)."""
+        with the rack tip line at ha_tool (the rack tip radius is neglected)."""
         z, x = (self.z1, self.x1) if which == 1 else (self.z2, self.x2)
         r = self.m * z / 2
-        return r * math.sin(self.alpha) - (self.ha - x) * self.m / math.sin(self.alpha)
+        return r * math.sin(self.alpha) - (self._ha_tool - x) * self.m / math.sin(self.alpha)
+
+    @property
+    def _ha_tool(self):
+        return self.ha if self.ha_tool is None else self.ha_tool
 
     def tooth_thickness(self, which, r):
         """Arc tooth thickness at radius r: s = 2 r [s0/(2 r0) + inv a - inv a_r],
@@ -269,11 +278,11 @@ class SpurPair:
 
     def _validate_geometry(self):
         for which, (z, x) in ((1, (self.z1, self.x1)), (2, (self.z2, self.x2))):
-            xmin = self.ha - z * math.sin(self.alpha) ** 2 / 2
+            xmin = self._ha_tool - z * math.sin(self.alpha) ** 2 / 2
             if x < xmin - 1e-12:
                 raise GeometryError(
                     f"undercut on gear {which}: z{which}={z} with x{which}={x} needs x{which} >= "
-                    f"ha - z sin^2(alpha)/2 = {xmin:.4f}")
+                    f"ha_tool - z sin^2(alpha)/2 = {xmin:.4f}")
         for which in (1, 2):
             ra = self.ra1 if which == 1 else self.ra2
             sa = float(self.tooth_thickness(which, ra))
