@@ -320,7 +320,11 @@ def combined_stiffness(gear, lub, op, n_phase=64, film="global", condition="lubr
         kp = np.where(inc, 1.0 / comp, 0.0)
     kz = kp.sum(axis=1)
     phase = ms["phase"].values
-    fit = fourier_fit(phase, kz, order=order, period=1.0)
+    # order limited by the samples (2 order + 1 <= n_phase); missing harmonics are zero
+    fit = fourier_fit(phase, kz, order=min(int(order), (len(phase) - 1) // 2), period=1.0)
+    pad = int(order) - fit["order"]
+    for key in ("a", "b", "amplitude", "phase"):
+        fit[key] = np.concatenate([fit[key], np.zeros(pad)])
     kav = fit["k_av"]
     dims = ("phase", "pair")
     ds = xr.Dataset(
