@@ -290,6 +290,8 @@ def combined_stiffness(gear, lub, op, n_phase=64, film="global", condition="lubr
     inc = np.isfinite(s)
     kc = np.full_like(kj, np.inf)
     hmin = np.full_like(kj, np.nan)
+    if condition == "oil_deficient" and h_min_starved / lub.sigma <= 1.0:
+        film = "none"          # boundary regime: chi = 0, the film compliance drops out (dry)
     if film != "none":
         svals = s[inc]
         if film in ("global", "fd"):
