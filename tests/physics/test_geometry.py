@@ -103,3 +103,13 @@ def test_mesh_cycle_load_sharing_sums_to_total():
         n2 = mc["in_contact"].sum("pair").values
         assert set(np.unique(n2)) == {1, 2}
         assert (n2 == 2).mean() == pytest.approx(g.eps_alpha - 1, abs=1.5 / 40)
+
+
+def test_physics_does_not_import_taichi():
+    import subprocess
+    import sys
+    code = ("import sys, gearti.physics.geometry, gearti.physics.ehl, gearti.physics.mesh, gearti.physics.stiffness, "
+            "gearti.physics.friction, gearti.physics.regime, gearti.physics.mapping, gearti.physics.cli, "
+            "gearti.physics.plots; print('taichi' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
