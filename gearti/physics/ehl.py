@@ -38,7 +38,7 @@ from functools import lru_cache
 import numpy as np
 import scipy.linalg as sla
 
-__all__ = ["EHLResult", "EHLConvergenceError", "solve_ehl", "hertz", "dimensionless_groups",
+__all__ = ["inlet_auto", "EHLResult", "EHLConvergenceError", "solve_ehl", "hertz", "dimensionless_groups",
            "pan_hamrock", "dowson_higginson", "dowson_toyoda", "roelands", "dowson_higginson_density",
            "kernel_matrix", "roelands_Z"]
 
@@ -316,7 +316,16 @@ def _outlet_guess(X, P, W, U, G, R, b):
     return int(min(max(k, int(np.argmax(P)) + 1), len(X) - 1))
 
 
-def solve_ehl(w, R, u_m, Ep, eta0, alpha, *, N=1000, X_in=-4.5, X_out=1.5, tol=1e-6,
+def inlet_auto(W, U, G, X_min=-4.5):
+    """Inlet position for a fully flooded solution: X_in = -max(4.5, 9 H_c^(1/3)), H_c the
+    Pan-Hamrock central film in H = hR/b^2 units. Measured: truncating the inlet at X_in
+    thins the film by about 3.6 H_c/|X_in|^3, so this keeps the inlet error below ~0.5 %
+    (gearti measurement, docs/physics.md)."""
+    Hc = pan_hamrock(W, U, G)["Hc"] * math.pi / (8.0 * W)
+    return min(X_min, -9.0 * Hc ** (1.0 / 3.0))
+
+
+def solve_ehl(w, R, u_m, Ep, eta0, alpha, *, N=1000, X_in="auto", X_out=1.5, tol=1e-6,
               max_iter=80, Z=None, guess=None, res_tol=1e-6, coarse=True, verbose=False):
     """Solve the isothermal Newtonian line-contact EHL problem.
 
@@ -325,7 +334,8 @@ def solve_ehl(w, R, u_m, Ep, eta0, alpha, *, N=1000, X_in=-4.5, X_out=1.5, tol=1
     w : load per unit width [N/m]; R : equivalent radius [m];
     u_m : entrainment (mean) velocity (u1+u2)/2 [m/s]; Ep : reduced modulus E' [Pa]
     (Hamrock); eta0 [Pa s]; alpha : pressure-viscosity coefficient [1/Pa]
-    (sets Roelands Z unless ``Z`` is given); N nodes on X in [X_in, X_out];
+    (sets Roelands Z unless ``Z`` is given); N nodes on X in [X_in, X_out]
+    (``X_in="auto"``: -4.5, or further upstream at light loads, see :func:`inlet_auto`);
     tol : seed 000's sigma on sum|dP|/sum|P|; res_tol : bound on the final
     scaled residual max|F_i| / max|d(rho H)/dX| on the pressurised nodes;
     guess : (P, H0) or an EHLResult (interpolated onto this grid);
@@ -339,6 +349,10 @@ def solve_ehl(w, R, u_m, Ep, eta0, alpha, *, N=1000, X_in=-4.5, X_out=1.5, tol=1
     lam = 3.0 * math.pi**2 * U / (4.0 * W**2)        # tribology.md §3.4
     if Z is None:
         Z = roelands_Z(eta0, alpha)
+    if isinstance(X_in, str):
+        if X_in != "auto":
+            raise ValueError(f"X_in={X_in!r} must be a number or 'auto'")
+        X_in = inlet_auto(W, U, G)
     N = int(N)
     if N < 50:
         raise ValueError(f"N={N} must be >= 50")

@@ -113,3 +113,19 @@ def test_physics_does_not_import_taichi():
             "gearti.physics.plots; print('taichi' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+@given(st.integers(17, 60), st.integers(17, 150), st.floats(0.0, 0.6), st.floats(0.0, 0.6), st.floats(18, 25))
+@settings(max_examples=60, deadline=None)
+def test_random_pairs_invariants(z1, z2, x1, x2, alpha_deg):
+    try:
+        g = geo.SpurPair(z1=z1, z2=z2, x1=x1, x2=x2, alpha=math.radians(alpha_deg))
+    except geo.GeometryError:
+        return
+    assert 1.0 <= g.eps_alpha < 2.0
+    assert 0 <= g.s_A < g.s_B <= g.s_D < g.s_E <= g.N1N2
+    # pitch point inside the path of contact, pure rolling there
+    assert g.s_A < g.s_pitch < g.s_E
+    # involute thickness at the operating pitch circles fills the operating circular pitch
+    pw = 2 * math.pi * g.rw1 / z1
+    assert float(g.tooth_thickness(1, g.rw1) + g.tooth_thickness(2, g.rw2) * 1.0) == pytest.approx(pw, rel=1e-9)
