@@ -32,7 +32,7 @@ import numpy as np
 
 from .regime import regime_seed003
 
-__all__ = ["XU_B", "xu_kahraman", "benedict_kelley", "boundary_friction", "friction_coefficient",
+__all__ = ["friction_mesh_cycle", "XU_B", "xu_kahraman", "benedict_kelley", "boundary_friction", "friction_coefficient",
            "friction_along_mesh", "friction_arms", "equivalent_friction_arm"]
 
 # Xu et al. (2007) b1..b9 (tribology.md §1, Table)
@@ -94,19 +94,19 @@ def equivalent_friction_arm(gear, s, I1=None, I2=None):
 
 
 def friction_along_mesh(gear, lub, op, n=101, h_c=None, mu_B=0.1, ve="mean", roughness_factor=1.13,
-                        sharing="stiffness", regime_override=None):
+                        sharing="stiffness", regime_override=None, s=None):
     """Friction coefficient along the path of contact A..E.
 
     Lambda from the Dowson-Toyoda central film (seed 003) unless ``h_c`` (array over the n
     positions, e.g. from :func:`gearti.physics.mesh.ehl_along_mesh`) is given.
     ``regime_override`` in {None, "ehl", "mixed", "boundary"} forces one model (seed 003's
-    comparison of EHL / ML / dry). Returns Dataset over s with mu, regime, Lambda, lambda
-    direction, arms S_p, S_g and the equivalent arm g."""
+    comparison of EHL / ML / dry); ``s`` overrides the positions. Returns Dataset over s with
+    mu, regime, Lambda, lambda direction, arms S_p, S_g and the equivalent arm g."""
     import xarray as xr
     from .ehl import dimensionless_groups, dowson_toyoda, hertz
     from .mesh import pair_load
     from .geometry import kinematics
-    s = np.linspace(gear.s_A, gear.s_E, int(n))
+    s = np.linspace(gear.s_A, gear.s_E, int(n)) if s is None else np.asarray(s, dtype=float)
     w, R, ur = pair_load(gear, op, s, sharing=sharing)
     _, _, _, u1, u2, _, us, srr = kinematics(gear, op, s)
     W, U, G = dimensionless_groups(w, R, ur, gear.Ep, lub.eta0, lub.alpha_pv)
@@ -135,3 +135,23 @@ def friction_along_mesh(gear, lub, op, n=101, h_c=None, mu_B=0.1, ve="mean", rou
         coords={"s": ("s", s, {"units": "m", "long_name": "contact point from N1"})},
         attrs={"mu_B": mu_B, "ve": ve, "roughness_factor": roughness_factor},
     )
+
+
+def friction_mesh_cycle(gear, lub, op, n_phase=64, **kw):
+    """Friction over one mesh period for each tooth pair (phase = t/T_m, t = 0 when a pair
+    enters at A, as :func:`gearti.physics.stiffness.mesh_stiffness`). Returns Dataset over
+    (phase, pair) with mu, direction, regime and the arms (NaN / 0 when out of contact)."""
+    import xarray as xr
+    phase = np.arange(int(n_phase)) / int(n_phase)
+    sp = gear.s_A + (phase[:, None] + np.arange(2)[None, :]) * gear.pb
+    inc = sp <= gear.s_E + 1e-15
+    ds = friction_along_mesh(gear, lub, op, s=sp[inc], **kw)
+    dims = ("phase", "pair")
+    out = {}
+    for k in ("mu", "direction", "regime", "S_p", "S_g", "Lambda"):
+        a = np.full(sp.shape, np.nan)
+        a[inc] = ds[k].values
+        out[k] = (dims, a, dict(ds[k].attrs))
+    out["in_contact"] = (dims, inc.astype(np.int8), {"units": "1"})
+    return xr.Dataset(out, coords={"phase": ("phase", phase, {"units": "1", "long_name": "t / T_mesh"}),
+                                   "pair": ("pair", np.arange(2), {"units": "1"})}, attrs=dict(ds.attrs))

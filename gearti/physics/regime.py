@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-__all__ = ["composite_roughness", "film_ratio", "regime_seed000", "regime_seed003", "fluid_load_fraction",
+__all__ = ["classify_mesh", "composite_roughness", "film_ratio", "regime_seed000", "regime_seed003", "fluid_load_fraction",
            "REGIMES"]
 
 REGIMES = ("boundary", "mixed", "full")
@@ -56,3 +56,19 @@ def fluid_load_fraction(lam, lam_boundary=1.0, lam_full=3.0):
     is not modelled)."""
     lam = np.asarray(lam, dtype=float)
     return np.clip((lam - lam_boundary) / (lam_full - lam_boundary), 0.0, 1.0)
+
+
+def classify_mesh(mesh_ds, lub):
+    """Add film ratios and regimes to an :func:`gearti.physics.mesh.ehl_along_mesh` Dataset:
+    ``lambda_min`` = h_min/sigma with seed 000's regime (0 boundary, 1 mixed, 2 full film) and
+    ``Lambda_c`` = h_c/sigma with seed 003's regime (0 dry, 1 mixed, 2 EHL)."""
+    sigma = lub.sigma
+    lam = film_ratio(mesh_ds["h_min"].values, sigma)
+    Lam = film_ratio(mesh_ds["h_c"].values, sigma)
+    d = mesh_ds.copy()
+    d["lambda_min"] = ("position", lam, {"units": "1", "long_name": "h_min / sigma (seed 000)"})
+    d["regime_seed000"] = ("position", regime_seed000(lam), {"units": "1", "long_name": "0 boundary, 1 mixed, 2 full"})
+    d["Lambda_c"] = ("position", Lam, {"units": "1", "long_name": "h_c / sigma (seed 003)"})
+    d["regime_seed003"] = ("position", regime_seed003(Lam), {"units": "1", "long_name": "0 dry, 1 mixed, 2 EHL"})
+    d.attrs["sigma_m"] = sigma
+    return d

@@ -78,3 +78,15 @@ def test_friction_along_mesh_and_arms():
     m = {r: float(fr.friction_along_mesh(g, lub, op, n=21, regime_override=r)["mu"].mean())
          for r in ("ehl", "mixed", "boundary")}
     assert m["ehl"] < m["mixed"] < m["boundary"]
+
+
+def test_friction_mesh_cycle_and_classify_mesh():
+    from gearti.physics.mesh import ehl_along_mesh
+    g, lub, op = geo.seed000_table3(), geo.seed000_lubricant(), geo.seed000_operating()
+    fc = fr.friction_mesh_cycle(g, lub, op, n_phase=20)
+    inc = fc["in_contact"].values.astype(bool)
+    assert np.all(np.isfinite(fc["mu"].values[inc])) and np.all(np.isnan(fc["mu"].values[~inc]))
+    me = ehl_along_mesh(g, lub, op, n=8, N=200, keep_profiles=False)
+    cl = rg.classify_mesh(me, lub)
+    np.testing.assert_allclose(cl["lambda_min"], me["h_min"] / lub.sigma)
+    np.testing.assert_array_equal(cl["regime_seed000"], rg.regime_seed000(cl["lambda_min"].values))
