@@ -111,3 +111,17 @@ def test_cli_subcommands(tmp_path):
     assert a.func(a) == 0
     assert "k_z" in xr.open_dataset(tmp_path / "k.nc")
     assert (tmp_path / "k.png").exists()
+
+
+@pytest.mark.parametrize("name,values", [("n1", (1000, 2000, 4000)), ("eta0", (0.05, 0.075, 0.15)),
+                                         ("alpha_pv", (1.2e-8, 1.96e-8, 2.8e-8))])
+def test_seed000_second_peak_trends(seed000, name, values):
+    """Seed 000: with speed and viscosity the second peak moves away from the outlet and grows;
+    with a much larger alpha it grows sharply. (Seed 000's torque statement is not reproduced,
+    see docs/physics.md.)"""
+    g, lub, op = seed000
+    ds = mesh.parameter_study(g, lub, op, name, values, N=500)
+    assert np.all(ds["spike_found"].values if "spike_found" in ds else np.isfinite(ds["p_spike"].values))
+    assert np.all(np.diff(ds["p_spike"].values) > 0)
+    if name != "alpha_pv":
+        assert np.all(np.diff(ds["X_spike"].values) < 0)
