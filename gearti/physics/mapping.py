@@ -40,6 +40,7 @@ cache_stats = {"hits": 0, "misses": 0}
 
 
 def clear_cache_stats():
+    """Reset the hit/miss counters of the on-disk preprocessing cache."""
     cache_stats["hits"] = 0
     cache_stats["misses"] = 0
 
