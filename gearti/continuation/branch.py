@@ -1,0 +1,538 @@
+"""Pseudo-arclength continuation of periodic orbits with detection and
+location of SN, PD, NS and grazing (GR) points; PD branch switching.
+
+Unknowns ``u = (x0, lam)`` (section state and the continuation parameter);
+``G(x0, lam) = phi_nT(x0; lam) - x0``. Predictor ``u + ds t``; corrector
+Newton on ``[G(u); t . (u - u_pred)] = 0`` with Jacobian
+``[[M - I, G_lam], [t^T]]``, ``M`` the monodromy of the flow and ``G_lam``
+a central difference in ``lam`` evaluated in the same flow batch. The new
+tangent solves ``[[M - I, G_lam], [t_old^T]] t = e_{n+1}`` (orientation kept),
+so the branch goes round folds and carries on along the unstable part.
+
+Step control: the step grows (x1.4) after <= 2 corrector iterations, shrinks
+(x0.6) after >= 5, halves on a failed corrector or a turn of the tangent by
+more than ``max_angle``, within ``[ds_min, ds_max]``.
+
+Test functions between consecutive points (the special point is then located
+on the secant between them, the corrector restricted to the hyperplane
+orthogonal to the secant through the trial point):
+
+* SN  ``det(M - I)``  (a real multiplier through +1), Illinois regula falsi;
+* PD  ``det(M + I)``  (a real multiplier through -1), Illinois;
+* NS  ``prod_{i<j} (mu_i mu_j - 1)`` when complex multipliers are present at
+  both ends (a complex pair through the unit circle), Illinois. For a 1-DOF
+  model ``det M = exp(-2 xi nT) < 1`` (Liouville), so NS cannot occur there;
+* GR  a change of the crossing counts (the n-p-q pattern and the other
+  directions): bisection on "same counts as the left end". The counts change
+  exactly where an extremum of g_k along the orbit passes through zero (the
+  grazing distance of :mod:`.flow`), which is reported at the located point.
+
+Each is located until the bracket on the secant is shorter than
+``locate_tol`` (default 1e-9; the parameter bracket is at most as wide).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .flow import as_packed, section_side
+from .shooting import Orbit, ShootingError, npq_label, orbit_from_flow, shoot
+
+__all__ = ["Branch", "SpecialPoint", "continue_orbit", "resume", "pd_branch", "ContinuationError"]
+
+KINDS = ("SN", "PD", "NS", "GR")
+
+
+class ContinuationError(RuntimeError):
+    pass
+
+
+@dataclass
+class SpecialPoint:
+    """A located special point.
+
+    kind: 'SN', 'PD', 'NS' or 'GR'; param: its parameter value; x0 and
+    multipliers there; lam: the critical multiplier (nearest +1 for SN,
+    nearest -1 for PD, the largest-modulus complex one for NS, None for GR);
+    lam_max: the multiplier of largest modulus; segment: it lies between
+    branch points ``segment`` and ``segment + 1``; s and s_bracket: its
+    arclength and the final bracket on the branch; param_bracket: the
+    parameter values at the bracket ends; test: the test function there (for
+    GR the grazing distance); surface: the grazed surface (GR);
+    label_before / label_after: n-p-q labels at the two branch points.
+    """
+
+    kind: str
+    param: float
+    x0: np.ndarray
+    multipliers: np.ndarray
+    lam: object
+    lam_max: object
+    segment: int
+    s: float
+    s_bracket: tuple
+    param_bracket: tuple
+    test: float
+    label_before: str
+    label_after: str
+    surface: int | None = None
+    iterations: int = 0
+    name: str = ""
+
+
+def _lam_of(mu):
+    return float(mu.real) if abs(mu.imag) < 1e-12 else complex(mu)
+
+
+def _sorted_mu(M):
+    mu = np.linalg.eigvals(M)
+    return mu[np.argsort(-np.abs(mu), kind="stable")]
+
+
+def _tests(M):
+    n = M.shape[0]
+    I = np.eye(n)
+    mu = np.linalg.eigvals(M)
+    ns = math.nan
+    if np.any(np.abs(mu.imag) > 1e-10):
+        prod = 1.0 + 0j
+        for i in range(n):
+            for j in range(i + 1, n):
+                prod *= mu[i] * mu[j] - 1.0
+        ns = float(prod.real)
+    return {"SN": float(np.linalg.det(M - I)), "PD": float(np.linalg.det(M + I)), "NS": ns}
+
+
+@dataclass
+class Branch:
+    """A continued branch of period-n orbits.
+
+    Arrays over the points: ``lam`` (k,), ``x`` (k, n_state), ``mono`` (k,
+    n_state, n_state), ``crossings`` (k, n_surfaces, 2) summed over the n
+    periods, ``s`` arclength, ``tangent`` (k, n_state + 1), ``newton``
+    corrector iterations; ``special`` the located points in branch order.
+    """
+
+    model: object = field(repr=False)
+    param: str
+    n: int
+    P0: np.ndarray = field(repr=False)
+    flow_name: str = ""
+    lam: list = field(default_factory=list)
+    x: list = field(default_factory=list, repr=False)
+    mono: list = field(default_factory=list, repr=False)
+    crossings: list = field(default_factory=list, repr=False)
+    s: list = field(default_factory=list, repr=False)
+    tangent: list = field(default_factory=list, repr=False)
+    newton: list = field(default_factory=list, repr=False)
+    special: list = field(default_factory=list)
+    stop_reason: str = ""
+    origin: str = ""
+
+    def __len__(self):
+        return len(self.lam)
+
+    @property
+    def ip(self):
+        return self.model.ix[self.model.canonical(self.param)]
+
+    def P_at(self, lam):
+        P = np.array(self.P0, dtype=float)
+        P[self.ip] = lam
+        return P
+
+    @property
+    def multipliers(self) -> np.ndarray:
+        return np.array([_sorted_mu(M) for M in self.mono])
+
+    @property
+    def stable(self) -> np.ndarray:
+        return np.array([np.max(np.abs(np.linalg.eigvals(M))) < 1.0 for M in self.mono])
+
+    @property
+    def labels(self) -> list[str]:
+        st = self.stable
+        return [npq_label(self.model, c, self.n, bool(s)) for c, s in zip(self.crossings, st)]
+
+    @property
+    def det(self) -> np.ndarray:
+        return np.array([np.linalg.det(M) for M in self.mono])
+
+    def orbit(self, i: int, flow=None, extrema: bool = False) -> Orbit:
+        """The orbit at point i (re-evaluated with ``flow`` if given)."""
+        P = self.P_at(self.lam[i])
+        x = np.asarray(self.x[i])
+        s = section_side(self.model, x, P)
+        if flow is None:
+            nsf = self.model.n_surfaces
+            c = np.zeros((self.n, nsf, 2), dtype=int)
+            c[0] = self.crossings[i]
+            return Orbit(self.model, x, s, P, self.n, np.asarray(self.mono[i]), c, np.full(nsf, np.nan),
+                         np.tile(x, (self.n, 1)), 0.0, 0)
+        r = flow.evolve_batch(x[None], s[None], P[None], self.n, extrema=extrema).member(0)
+        return orbit_from_flow(self.model, x, s, P, self.n, r, float(np.linalg.norm(r.x - x)), 0)
+
+    def graze(self, flow) -> np.ndarray:
+        """Grazing distances (k, n_surfaces) of all points, one batch."""
+        from .flow import rk4_extrema
+
+        X = np.array(self.x)
+        P = np.array([self.P_at(l) for l in self.lam])
+        S = np.array([section_side(self.model, X[i], P[i]) for i in range(len(X))])
+        if hasattr(flow, "scheme"):
+            return rk4_extrema(self.model, X, S, P, self.n, flow.scheme)[0]
+        return flow.evolve_batch(X, S, P, self.n, extrema=True).graze
+
+
+class _Problem:
+    """G(x, lam) with its derivatives, evaluated in flow batches."""
+
+    def __init__(self, flow, P0, ip, n, fd=1e-6):
+        self.flow, self.model = flow, flow.model
+        self.P0 = np.array(P0, dtype=float)
+        self.ip, self.n, self.fd = ip, int(n), fd
+        self.ns = self.model.n_state
+
+    def P(self, lam):
+        P = self.P0.copy()
+        P[self.ip] = lam
+        return P
+
+    def eval(self, U, dlam=True):
+        """For each row u = (x, lam) of U: G, M, G_lam, crossing totals, flag."""
+        U = np.atleast_2d(U)
+        k = U.shape[0]
+        X, P = [], []
+        for u in U:
+            x, lam = u[:-1], u[-1]
+            h = self.fd * max(1.0, abs(lam))
+            lams = (lam, lam + h, lam - h) if dlam else (lam,)
+            for l in lams:
+                X.append(x)
+                P.append(self.P(l))
+        X, P = np.array(X), np.array(P)
+        S = np.array([section_side(self.model, X[i], P[i]) for i in range(len(X))])
+        r = self.flow.evolve_batch(X, S, P, self.n)
+        q = 3 if dlam else 1
+        out = []
+        for i in range(k):
+            j = q * i
+            x, lam = U[i, :-1], U[i, -1]
+            G = r.x[j] - x
+            Gl = None
+            if dlam:
+                h = self.fd * max(1.0, abs(lam))
+                Gl = (r.x[j + 1] - r.x[j + 2]) / (2 * h)
+            ok = r.flag[j] == 0 and np.all(np.isfinite(G)) and (not dlam or np.all(np.isfinite(Gl)))
+            out.append(dict(G=G, M=r.monodromy[j], Gl=Gl, cross=r.crossings[j].sum(axis=0), ok=bool(ok)))
+        return out
+
+    def correct(self, u_guess, t, u_ref, tol=1e-10, max_iter=8, max_du=None):
+        """Newton on [G(u); t.(u - u_ref)] = 0 from u_guess. Returns (u, info)
+        or None."""
+        u = np.array(u_guess, dtype=float)
+        I = np.eye(self.ns)
+        for it in range(max_iter + 1):
+            e = self.eval(u)[0]
+            if not e["ok"]:
+                return None
+            G = e["G"]
+            c = float(t @ (u - u_ref))
+            res = float(np.linalg.norm(G))
+            if res <= tol and abs(c) <= 1e3 * tol:
+                e["iterations"] = it
+                e["residual"] = res
+                return u, e
+            if it == max_iter:
+                return None
+            J = np.vstack([np.hstack([e["M"] - I, e["Gl"][:, None]]), t[None, :]])
+            try:
+                du = np.linalg.solve(J, -np.concatenate([G, [c]]))
+            except np.linalg.LinAlgError:
+                return None
+            if not np.all(np.isfinite(du)) or (max_du is not None and np.linalg.norm(du) > max_du):
+                return None
+            u = u + du
+        return None
+
+    def tangent(self, e, t_ref):
+        J = np.hstack([e["M"] - np.eye(self.ns), e["Gl"][:, None]])
+        A = np.vstack([J, t_ref[None, :]])
+        rhs = np.zeros(self.ns + 1)
+        rhs[-1] = 1.0
+        t = np.linalg.solve(A, rhs)
+        t /= np.linalg.norm(t)
+        if t @ t_ref < 0:
+            t = -t
+        return t
+
+
+def _label(model, cross, n, M):
+    return npq_label(model, cross, n, bool(np.max(np.abs(np.linalg.eigvals(M))) < 1.0))
+
+
+def _locate(prob, ua, ub, ea, eb, kind, tol, branch, seg, sa):
+    """Locate a special point of ``kind`` on the secant from ua to ub."""
+    d = ub - ua
+    L = float(np.linalg.norm(d))
+    t = d / L
+    cache = {}
+
+    def point(sig):
+        if sig == 0.0:
+            return ua, ea
+        if sig == 1.0:
+            return ub, eb
+        if sig not in cache:
+            g = ua + sig * d
+            r = prob.correct(g, t, g, max_iter=10, max_du=0.5 * L + 1e-6)
+            cache[sig] = r
+        return cache[sig]
+
+    model = prob.model
+    lab_a = _label(model, ea["cross"], prob.n, ea["M"])
+    lab_b = _label(model, eb["cross"], prob.n, eb["M"])
+    a, b = 0.0, 1.0
+    its = 0
+    if kind == "GR":
+        ca = np.asarray(ea["cross"])
+        while (b - a) * L > tol and its < 80:
+            its += 1
+            c = 0.5 * (a + b)
+            r = point(c)
+            if r is None:
+                return None
+            if np.array_equal(np.asarray(r[1]["cross"]), ca):
+                a = c
+            else:
+                b = c
+        sig = 0.5 * (a + b)
+    else:
+        def psi(sig):
+            r = point(sig)
+            return None if r is None else _tests(r[1]["M"])[kind]
+
+        fa, fb = psi(a), psi(b)
+        if fa is None or fb is None or not (np.isfinite(fa) and np.isfinite(fb)) or fa * fb > 0:
+            return None
+        side = 0
+        sig = 0.5
+        while (b - a) * L > tol and its < 100:
+            its += 1
+            c = (a * fb - b * fa) / (fb - fa)
+            if not (a < c < b) or its % 8 == 0:
+                c = 0.5 * (a + b)
+            fc = psi(c)
+            if fc is None:
+                return None
+            if fc == 0.0:
+                a = b = c
+                break
+            if (fc > 0) == (fb > 0):
+                b, fb = c, fc
+                if side == 1:
+                    fa *= 0.5
+                side = 1
+            else:
+                a, fa = c, fc
+                if side == -1:
+                    fb *= 0.5
+                side = -1
+        sig = (a * fb - b * fa) / (fb - fa) if fb != fa and a < b else 0.5 * (a + b)
+        if not a <= sig <= b:
+            sig = 0.5 * (a + b)
+    r = point(sig)
+    if r is None:
+        return None
+    u, e = r
+    ra, rb = point(a), point(b)
+    lam_lo, lam_hi = sorted([float(ra[0][-1]), float(rb[0][-1])])
+    mu = _sorted_mu(e["M"])
+    lam = None
+    test = math.nan
+    surface = None
+    if kind == "SN":
+        real = mu[np.abs(mu.imag) < 1e-8]
+        lam = _lam_of(real[np.argmin(np.abs(real - 1))]) if real.size else _lam_of(mu[np.argmin(np.abs(mu - 1))])
+        test = _tests(e["M"])["SN"]
+    elif kind == "PD":
+        real = mu[np.abs(mu.imag) < 1e-8]
+        lam = _lam_of(real[np.argmin(np.abs(real + 1))]) if real.size else _lam_of(mu[np.argmin(np.abs(mu + 1))])
+        test = _tests(e["M"])["PD"]
+    elif kind == "NS":
+        cpx = mu[np.abs(mu.imag) > 1e-10]
+        lam = complex(cpx[0]) if cpx.size else _lam_of(mu[0])
+        test = _tests(e["M"])["NS"]
+    else:
+        dc = np.abs(np.asarray(eb["cross"]) - np.asarray(ea["cross"])).sum(axis=1)
+        surface = int(np.argmax(dc))
+        # the grazing distance at the located point (fine replay of the orbit)
+        try:
+            P = prob.P(u[-1])
+            x = u[:-1]
+            s = section_side(model, x, P)
+            gz = prob.flow.evolve_batch(x[None], s[None], P[None], prob.n, extrema=True).graze[0]
+            test = float(gz[surface])
+        except Exception:  # noqa: BLE001 - the location stands without the diagnostic
+            test = math.nan
+    return SpecialPoint(kind=kind, param=float(u[-1]), x0=np.array(u[:-1]), multipliers=mu, lam=lam,
+                        lam_max=_lam_of(mu[0]), segment=seg, s=float(sa + sig * L),
+                        s_bracket=(float(sa + a * L), float(sa + b * L)), param_bracket=(lam_lo, lam_hi),
+                        test=float(test), label_before=lab_a, label_after=lab_b, surface=surface, iterations=its)
+
+
+def continue_orbit(flow, orbit: Orbit, param: str, bounds, ds: float = 0.01, ds_min: float = 1e-6,
+                   ds_max: float = 0.05, direction: int = 1, max_points: int = 2000, tol: float = 1e-10,
+                   detect=KINDS, locate_tol: float = 1e-9, max_angle: float = 0.35, tangent0=None,
+                   max_newton: int = 8, fd: float = 1e-6, origin: str = "") -> Branch:
+    """Continue ``orbit`` in parameter ``param`` (any model parameter or
+    alias) inside ``bounds = (lo, hi)``.
+
+    direction: +1 / -1, the initial direction of the parameter (ignored when
+    ``tangent0``, a vector (n_state + 1), gives the initial orientation).
+    Returns a :class:`Branch` with its located special points; stops at the
+    bounds, after ``max_points``, when the step falls below ``ds_min``, or
+    when the branch closes on itself.
+    """
+    model = flow.model
+    pname = model.canonical(param)
+    ip = model.ix[pname]
+    prob = _Problem(flow, orbit.P, ip, orbit.n, fd)
+    lo, hi = map(float, bounds)
+    ns = model.n_state
+    u = np.concatenate([orbit.x0, [orbit.P[ip]]])
+    if tangent0 is None:
+        t_ref = np.zeros(ns + 1)
+        t_ref[-1] = 1.0 if direction >= 0 else -1.0
+    else:
+        t_ref = np.asarray(tangent0, dtype=float) / np.linalg.norm(tangent0)
+    r = prob.correct(u, t_ref, u, tol=tol, max_iter=max_newton)
+    if r is None:
+        raise ContinuationError("the starting orbit does not converge with this flow")
+    u, e = r
+    t = prob.tangent(e, t_ref)
+    br = Branch(model, pname, orbit.n, np.array(orbit.P), getattr(flow, "name", ""), origin=origin)
+
+    def add(u, e, t, s):
+        br.lam.append(float(u[-1]))
+        br.x.append(np.array(u[:-1]))
+        br.mono.append(np.array(e["M"]))
+        br.crossings.append(np.array(e["cross"]))
+        br.s.append(float(s))
+        br.tangent.append(np.array(t))
+        br.newton.append(int(e.get("iterations", 0)))
+
+    add(u, e, t, 0.0)
+    u0 = u.copy()
+    s_tot = 0.0
+    cos_max = math.cos(max_angle)
+    while len(br) < max_points:
+        if not (lo - 1e-12 <= u[-1] <= hi + 1e-12) and len(br) > 1:
+            br.stop_reason = "bounds"
+            break
+        up = u + ds * t
+        r = prob.correct(up, t, up, tol=tol, max_iter=max_newton, max_du=max(4 * ds, 1e-3))
+        ok = r is not None
+        if ok:
+            un, en = r
+            try:
+                tn = prob.tangent(en, t)
+            except np.linalg.LinAlgError:
+                ok = False
+            if ok and tn @ t < cos_max and ds > 2 * ds_min:
+                ok = False
+        if not ok:
+            ds *= 0.5
+            if ds < ds_min:
+                br.stop_reason = "step below ds_min"
+                break
+            continue
+        step = float(np.linalg.norm(un - u))
+        s_new = s_tot + step
+        # detection on the segment
+        seg = len(br) - 1
+        found = []
+        if detect:
+            ta, tb = _tests(e["M"]), _tests(en["M"])
+            for kind in ("SN", "PD", "NS"):
+                if kind in detect and np.isfinite(ta[kind]) and np.isfinite(tb[kind]) and ta[kind] * tb[kind] < 0:
+                    sp = _locate(prob, u, un, e, en, kind, locate_tol, br, seg, s_tot)
+                    if sp is not None:
+                        found.append(sp)
+            if "GR" in detect and not np.array_equal(np.asarray(e["cross"]), np.asarray(en["cross"])):
+                sp = _locate(prob, u, un, e, en, "GR", locate_tol, br, seg, s_tot)
+                if sp is not None:
+                    found.append(sp)
+        found.sort(key=lambda p: p.s)
+        br.special.extend(found)
+        add(un, en, tn, s_new)
+        it = en.get("iterations", 0)
+        if it <= 2:
+            ds = min(ds * 1.4, ds_max)
+        elif it >= 5:
+            ds = max(ds * 0.6, ds_min)
+        u, e, t, s_tot = un, en, tn, s_new
+        if len(br) > 10 and np.linalg.norm(u - u0) < 0.5 * ds:
+            br.stop_reason = "closed loop"
+            break
+    else:
+        br.stop_reason = "max_points"
+    if not br.stop_reason:
+        br.stop_reason = "bounds"
+    return br
+
+
+def resume(flow, branch: Branch, bounds, reverse: bool = False, index: int = -1, **kw) -> Branch:
+    """Continue again from point ``index`` of ``branch`` (the other way round
+    with ``reverse``)."""
+    orb = branch.orbit(index)
+    t = np.asarray(branch.tangent[index])
+    return continue_orbit(flow, orb, branch.param, bounds, tangent0=-t if reverse else t, **kw)
+
+
+def pd_branch(flow, branch: Branch, sp: SpecialPoint, bounds, h: float = 1e-3, **kw) -> Branch:
+    """Switch at the period-doubling point ``sp`` of ``branch`` onto the
+    period-2n branch and continue it.
+
+    At the PD point the doubled map has a pitchfork whose new branch is
+    tangent to the eigenvector v of the multiplier -1, at fixed parameter.
+    The first point of the period-2n branch solves ``phi_2nT(x) = x`` with
+    ``v . (x - x*) = h`` (parameter free); it must not be n-periodic.
+    """
+    if sp.kind != "PD":
+        raise ValueError("pd_branch needs a PD point")
+    model = flow.model
+    ip = branch.ip
+    P = branch.P_at(sp.param)
+    n2 = 2 * branch.n
+    prob1 = _Problem(flow, P, ip, branch.n)
+    e1 = prob1.eval(np.concatenate([sp.x0, [sp.param]]))[0]
+    mu, V = np.linalg.eig(e1["M"])
+    v = np.real(V[:, np.argmin(np.abs(mu + 1))])
+    v /= np.linalg.norm(v)
+    prob2 = _Problem(flow, P, ip, n2)
+    t = np.concatenate([v, [0.0]])
+    last = None
+    for hh in (h, -h, h / 4, -h / 4, 4 * h, -4 * h):
+        uref = np.concatenate([sp.x0 + hh * v, [sp.param]])
+        r = prob2.correct(uref, t, uref, max_iter=12)
+        if r is None:
+            continue
+        u, e = r
+        # not the period-n orbit itself
+        g1 = prob1.eval(u, dlam=False)[0]["G"]
+        if np.linalg.norm(g1) > 1e-2 * abs(hh):
+            last = (u, e, hh)
+            break
+    if last is None:
+        raise ContinuationError(f"no period-{n2} orbit found near the PD point at {sp.param:.10g}")
+    u, e, hh = last
+    Pn = branch.P_at(u[-1])
+    x = u[:-1]
+    s = section_side(model, x, Pn)
+    r = flow.evolve_batch(x[None], s[None], Pn[None], n2).member(0)
+    orb = orbit_from_flow(model, x, s, Pn, n2, r, float(np.linalg.norm(r.x - x)), 0)
+    t0 = np.concatenate([np.sign(hh) * v, [0.0]])
+    return continue_orbit(flow, orb, branch.param, bounds, tangent0=t0, origin=f"PD at {sp.param:.10g}", **kw)

@@ -1,0 +1,186 @@
+"""Branches as an xarray Dataset and the bifurcation table (seed 000's
+Tables 4-7: type, parameter, largest multiplier) as CSV / Markdown text.
+These are the pure functions the archive group and the ``gearti continue``
+CLI are built on."""
+from __future__ import annotations
+
+import io
+import json
+import math
+
+import numpy as np
+
+__all__ = ["name_special_points", "special_points", "branches_to_dataset", "bifurcation_table"]
+
+
+def special_points(branches, dedupe: bool = True, tol: float = 1e-7):
+    """(branch index, SpecialPoint) in branch order; with ``dedupe`` a point
+    found again on another branch (same kind, parameter within ``tol``,
+    section state within 1e-5) is listed once."""
+    out = []
+    for b, br in enumerate(branches):
+        for sp in br.special:
+            if dedupe and any(q.kind == sp.kind and abs(q.param - sp.param) < tol
+                              and q.x0.shape == sp.x0.shape and np.linalg.norm(q.x0 - sp.x0) < 1e-5
+                              for _, q in out):
+                continue
+            out.append((b, sp))
+    return out
+
+
+def name_special_points(branches, dedupe: bool = True):
+    """Name the special points SN1, SN2, ..., PD1, ..., GR1, ... in branch
+    order (in place; duplicates get the name of the first). Returns the
+    (branch, SpecialPoint) list of distinct points."""
+    pts = special_points(branches, dedupe=dedupe)
+    counts: dict[str, int] = {}
+    for _, sp in pts:
+        counts[sp.kind] = counts.get(sp.kind, 0) + 1
+        sp.name = f"{sp.kind}{counts[sp.kind]}"
+    if dedupe:
+        for br in branches:
+            for sp in br.special:
+                if not sp.name:
+                    for _, q in pts:
+                        if q.kind == sp.kind and abs(q.param - sp.param) < 1e-7:
+                            sp.name = q.name
+                            break
+    return pts
+
+
+def _lam_parts(lam):
+    if lam is None:
+        return math.nan, math.nan
+    c = complex(lam)
+    return c.real, c.imag
+
+
+def branches_to_dataset(branches):
+    """All branches in one ``xarray.Dataset`` with dims (branch, point),
+    padded with NaN / -1 / '' past each branch's end, and the special points
+    along a ``special`` dimension. Attributes: model, parameter, the fixed
+    parameter values (JSON), the flow."""
+    import xarray as xr
+
+    if not branches:
+        raise ValueError("no branches")
+    model = branches[0].model
+    param = branches[0].param
+    for br in branches:
+        if br.param != param or br.model is not model:
+            raise ValueError("all branches must share the model and the continuation parameter")
+    nb = len(branches)
+    npt = max(len(br) for br in branches)
+    ns, nsf = model.n_state, model.n_surfaces
+    f = lambda *shape: np.full(shape, np.nan)  # noqa: E731
+    lam, s, det, amax = f(nb, npt), f(nb, npt), f(nb, npt), f(nb, npt)
+    x0 = f(nb, npt, ns)
+    mre, mim = f(nb, npt, ns), f(nb, npt, ns)
+    stable = np.full((nb, npt), -1, dtype=np.int8)
+    cross = np.full((nb, npt, nsf, 2), -1, dtype=np.int32)
+    pq = np.full((nb, npt, len(model.npq_surfaces)), -1, dtype=np.int32)
+    labels = np.full((nb, npt), "", dtype="U24")
+    period = np.array([br.n for br in branches], dtype=np.int32)
+    npts = np.array([len(br) for br in branches], dtype=np.int32)
+    for b, br in enumerate(branches):
+        k = len(br)
+        lam[b, :k] = br.lam
+        s[b, :k] = br.s
+        x0[b, :k] = np.asarray(br.x)
+        mu = br.multipliers
+        mre[b, :k], mim[b, :k] = mu.real, mu.imag
+        amax[b, :k] = np.abs(mu[:, 0])
+        det[b, :k] = br.det
+        stable[b, :k] = br.stable.astype(np.int8)
+        cross[b, :k] = np.asarray(br.crossings)
+        for j, (sk, d) in enumerate(model.npq_surfaces):
+            pq[b, :k, j] = cross[b, :k, sk, 0 if d < 0 else 1]
+        labels[b, :k] = br.labels
+    pts = name_special_points(branches)
+    nsp = len(pts)
+    sp = dict(
+        sp_branch=np.array([b for b, _ in pts], dtype=np.int32),
+        sp_name=np.array([q.name for _, q in pts], dtype="U16"),
+        sp_kind=np.array([q.kind for _, q in pts], dtype="U4"),
+        sp_param=np.array([q.param for _, q in pts]),
+        sp_lam=np.array([_lam_parts(q.lam)[0] for _, q in pts]),
+        sp_lam_imag=np.array([_lam_parts(q.lam)[1] for _, q in pts]),
+        sp_lam_max_abs=np.array([abs(complex(q.lam_max)) for _, q in pts]),
+        sp_param_lo=np.array([q.param_bracket[0] for _, q in pts]),
+        sp_param_hi=np.array([q.param_bracket[1] for _, q in pts]),
+        sp_test=np.array([q.test for _, q in pts]),
+        sp_surface=np.array([-1 if q.surface is None else q.surface for _, q in pts], dtype=np.int32),
+        sp_label_before=np.array([q.label_before for _, q in pts], dtype="U24"),
+        sp_label_after=np.array([q.label_after for _, q in pts], dtype="U24"),
+    )
+    spx = np.array([q.x0 for _, q in pts]).reshape(nsp, ns)
+    dims = ("branch", "point")
+    ds = xr.Dataset(
+        {
+            "param": (dims, lam, {"long_name": param}),
+            "arclength": (dims, s),
+            "x0": (dims + ("state",), x0, {"long_name": "section state at t = 0"}),
+            "mult_re": (dims + ("mult",), mre),
+            "mult_im": (dims + ("mult",), mim),
+            "mult_abs_max": (dims, amax),
+            "det_monodromy": (dims, det),
+            "stable": (dims, stable, {"note": "1 stable, 0 unstable, -1 padding"}),
+            "crossings": (dims + ("surface", "direction"), cross, {"note": "per n periods; -1 padding"}),
+            "npq_pq": (dims + ("npq",), pq),
+            "label": (dims, labels),
+            "period": (("branch",), period),
+            "n_points": (("branch",), npts),
+            "origin": (("branch",), np.array([br.origin for br in branches], dtype="U64")),
+            "stop_reason": (("branch",), np.array([br.stop_reason for br in branches], dtype="U32")),
+            **{k: (("special",), v) for k, v in sp.items()},
+            "sp_x0": (("special", "state"), spx),
+        },
+        coords={"branch": np.arange(nb), "point": np.arange(npt), "state": list(model.state_names),
+                "mult": np.arange(ns), "surface": list(model.surfaces), "direction": ["decreasing", "increasing"],
+                "npq": ["p", "q"][: len(model.npq_surfaces)], "special": np.arange(nsp)},
+        attrs={"model": model.name, "parameter": param,
+               "fixed_params": json.dumps({p.name: float(branches[0].P0[i]) for i, p in enumerate(model.params)
+                                           if p.name != param}),
+               "flow": branches[0].flow_name},
+    )
+    return ds
+
+
+def _fmt_lam(q, digits):
+    if q.kind == "GR" or q.lam is None:
+        return "—"
+    c = complex(q.lam)
+    if abs(c.imag) > 1e-12:
+        return f"{c.real:.{digits}g}{c.imag:+.{digits}g}i"
+    return f"{c.real:.{digits}g}"
+
+
+def bifurcation_table(branches, fmt: str = "markdown", digits: int = 10) -> str:
+    """The special points of ``branches`` (named SN1, PD1, GR1, ... in
+    branch order, duplicates merged) as a table: name, type, parameter,
+    critical multiplier (seed 000's lambda_max; '—' for grazing), the label
+    change, the branch, and the parameter bracket.
+
+    fmt: 'markdown' or 'csv'.
+    """
+    pts = name_special_points(branches)
+    param = branches[0].param if branches else "param"
+    rows = []
+    for b, q in pts:
+        lo, hi = q.param_bracket
+        rows.append([q.name, q.kind, f"{q.param:.{digits}g}", _fmt_lam(q, digits),
+                     f"{q.label_before} -> {q.label_after}", str(b), f"{lo:.12g}", f"{hi:.12g}"])
+    head = ["name", "type", param, "lambda_max", "transition", "branch", f"{param}_lo", f"{param}_hi"]
+    if fmt == "csv":
+        import csv
+
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(head)
+        w.writerows(rows)
+        return buf.getvalue()
+    if fmt != "markdown":
+        raise ValueError("fmt must be 'markdown' or 'csv'")
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
