@@ -170,7 +170,7 @@ def iso6336_stiffness(gear: SpurPair, C_R=1.0, h_fP=1.25, beta=0.0):
     c_th = 1.0 / q
     C_M = 0.8
     C_B = (1 + 0.5 * (1.2 - h_fP)) * (1 - 0.02 * (20.0 - math.degrees(gear.alpha)))
-    E = 0.5 * (gear.E1 + gear.E2) if gear.E_prime is None else gear.E_prime * (1 - 0.3**2)
+    E = 0.5 * (gear.E1 + gear.E2)          # same E as the Ishikawa terms (E_prime is not used here)
     cp = c_th * C_M * C_R * C_B * math.cos(beta) * E / 206000e6
     eps = gear.eps_alpha
     cga = cp * (0.75 * eps + 0.25) * (0.9 if eps < 1.2 else 1.0)

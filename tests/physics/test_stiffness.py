@@ -58,7 +58,7 @@ def test_iso6336_worked_examples():
 @pytest.mark.parametrize("preset", [geo.seed000_table3, geo.seed003_table1])
 def test_mean_stiffness_within_documented_iso_range(preset):
     """Documented range (docs/physics.md): ISO c_gamma_alpha B <= Ishikawa mean <= 1.5 x the
-    theoretical c'_th (0.75 eps + 0.25) B (measured: 1.66-1.69 x c_gamma_alpha, 1.28-1.29 x theory)."""
+    theoretical c'_th (0.75 eps + 0.25) B (measured: 1.65 x c_gamma_alpha, 1.28-1.29 x theory)."""
     g = preset()
     iso = stf.iso6336_stiffness(g)
     kmean = float(stf.mesh_stiffness(g, n=200)["k_mesh"].mean())
