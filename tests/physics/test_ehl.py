@@ -150,3 +150,21 @@ def test_dataset_units(table1):
     ds = table1.to_dataset()
     for v in list(ds.data_vars) + list(ds.coords):
         assert "units" in ds[v].attrs, v
+
+
+from hypothesis import given, settings, strategies as st, HealthCheck  # noqa: E402
+
+
+@given(st.floats(3e-5, 6e-4), st.floats(5e-12, 2e-10), st.floats(3000, 6000))
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_property_gear_range_converges(W, U, G):
+    """Over gear-typical (W, U, G) the solver converges; P >= 0, load balance, h_min < h_c,
+    and films within 0.85-1.4 x Pan-Hamrock (the documented deviation reaches ~1.3 at the
+    heavy, fast, high-G corner on this coarse grid)."""
+    r = _solve(W, U, G, N=300)
+    assert np.all(r.P >= 0) and np.all(r.H > 0)
+    assert r.load_error < 1e-8 and r.residual < 1e-6
+    assert r.h_min < r.h_c
+    ph = pan_hamrock(W, U, G)
+    assert 0.85 < r.hc_over_R / ph["Hc"] < 1.4
+    assert 0.85 < r.hmin_over_R / ph["Hmin"] < 1.4
