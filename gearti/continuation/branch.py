@@ -61,7 +61,8 @@ class SpecialPoint:
     arclength and the final bracket on the branch; param_bracket: the
     parameter values at the bracket ends; test: the test function there (for
     GR the grazing distance); surface: the grazed surface (GR);
-    label_before / label_after: n-p-q labels at the two branch points.
+    label_before / label_after: n-p-q labels at the two branch points;
+    strobe: the section points x(T), ..., x(nT) of the orbit there.
     """
 
     kind: str
@@ -80,6 +81,7 @@ class SpecialPoint:
     surface: int | None = None
     iterations: int = 0
     name: str = ""
+    strobe: np.ndarray | None = field(default=None, repr=False)
 
 
 def _lam_of(mu):
@@ -226,7 +228,8 @@ class _Problem:
                 h = self.fd * max(1.0, abs(lam))
                 Gl = (r.x[j + 1] - r.x[j + 2]) / (2 * h)
             ok = r.flag[j] == 0 and np.all(np.isfinite(G)) and (not dlam or np.all(np.isfinite(Gl)))
-            out.append(dict(G=G, M=r.monodromy[j], Gl=Gl, cross=r.crossings[j].sum(axis=0), ok=bool(ok)))
+            out.append(dict(G=G, M=r.monodromy[j], Gl=Gl, cross=r.crossings[j].sum(axis=0), ok=bool(ok),
+                            strobe=r.strobe[j]))
         return out
 
     def correct(self, u_guess, t, u_ref, tol=1e-10, max_iter=8, max_du=None):
@@ -292,8 +295,6 @@ def _locate(prob, ua, ub, ea, eb, kind, tol, branch, seg, sa):
         return cache[sig]
 
     model = prob.model
-    lab_a = _label(model, ea["cross"], prob.n, ea["M"])
-    lab_b = _label(model, eb["cross"], prob.n, eb["M"])
     a, b = 0.0, 1.0
     its = 0
     if kind == "GR":
@@ -348,7 +349,12 @@ def _locate(prob, ua, ub, ea, eb, kind, tol, branch, seg, sa):
         return None
     u, e = r
     ra, rb = point(a), point(b)
+    if ra is None or rb is None:
+        return None
     lam_lo, lam_hi = sorted([float(ra[0][-1]), float(rb[0][-1])])
+    # labels just before / after the point (the final bracket ends)
+    lab_a = _label(model, ra[1]["cross"], prob.n, ra[1]["M"])
+    lab_b = _label(model, rb[1]["cross"], prob.n, rb[1]["M"])
     mu = _sorted_mu(e["M"])
     lam = None
     test = math.nan
@@ -380,13 +386,14 @@ def _locate(prob, ua, ub, ea, eb, kind, tol, branch, seg, sa):
     return SpecialPoint(kind=kind, param=float(u[-1]), x0=np.array(u[:-1]), multipliers=mu, lam=lam,
                         lam_max=_lam_of(mu[0]), segment=seg, s=float(sa + sig * L),
                         s_bracket=(float(sa + a * L), float(sa + b * L)), param_bracket=(lam_lo, lam_hi),
-                        test=float(test), label_before=lab_a, label_after=lab_b, surface=surface, iterations=its)
+                        test=float(test), label_before=lab_a, label_after=lab_b, surface=surface, iterations=its,
+                        strobe=np.array(e["strobe"]))
 
 
 def continue_orbit(flow, orbit: Orbit, param: str, bounds, ds: float = 0.01, ds_min: float = 1e-6,
                    ds_max: float = 0.05, direction: int = 1, max_points: int = 2000, tol: float = 1e-10,
                    detect=KINDS, locate_tol: float = 1e-9, max_angle: float = 0.35, tangent0=None,
-                   max_newton: int = 8, fd: float = 1e-6, origin: str = "") -> Branch:
+                   max_newton: int = 8, fd: float = 1e-6, origin: str = "", until=None) -> Branch:
     """Continue ``orbit`` in parameter ``param`` (any model parameter or
     alias) inside ``bounds = (lo, hi)``.
 
@@ -394,7 +401,8 @@ def continue_orbit(flow, orbit: Orbit, param: str, bounds, ds: float = 0.01, ds_
     ``tangent0``, a vector (n_state + 1), gives the initial orientation).
     Returns a :class:`Branch` with its located special points; stops at the
     bounds, after ``max_points``, when the step falls below ``ds_min``, or
-    when the branch closes on itself.
+    when the branch closes on itself, or when ``until(branch)`` (called after
+    each accepted point) returns True.
     """
     model = flow.model
     pname = model.canonical(param)
@@ -476,6 +484,9 @@ def continue_orbit(flow, orbit: Orbit, param: str, bounds, ds: float = 0.01, ds_
         u, e, t, s_tot = un, en, tn, s_new
         if len(br) > 10 and np.linalg.norm(u - u0) < 0.5 * ds:
             br.stop_reason = "closed loop"
+            break
+        if until is not None and until(br):
+            br.stop_reason = "until"
             break
     else:
         br.stop_reason = "max_points"

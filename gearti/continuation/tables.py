@@ -13,16 +13,22 @@ import numpy as np
 __all__ = ["name_special_points", "special_points", "branches_to_dataset", "bifurcation_table"]
 
 
+def _same_point(q, sp, tol):
+    if q.kind != sp.kind or abs(q.param - sp.param) >= tol or q.x0.shape != sp.x0.shape:
+        return False
+    pts = [q.x0] if q.strobe is None else list(q.strobe) + [q.x0]
+    return min(np.linalg.norm(p - sp.x0) for p in pts) < 1e-5
+
+
 def special_points(branches, dedupe: bool = True, tol: float = 1e-7):
     """(branch index, SpecialPoint) in branch order; with ``dedupe`` a point
-    found again on another branch (same kind, parameter within ``tol``,
-    section state within 1e-5) is listed once."""
+    found again (same kind, parameter within ``tol``, the same orbit: its
+    section state within 1e-5 of one of the other's section points) is
+    listed once."""
     out = []
     for b, br in enumerate(branches):
         for sp in br.special:
-            if dedupe and any(q.kind == sp.kind and abs(q.param - sp.param) < tol
-                              and q.x0.shape == sp.x0.shape and np.linalg.norm(q.x0 - sp.x0) < 1e-5
-                              for _, q in out):
+            if dedupe and any(_same_point(q, sp, tol) for _, q in out):
                 continue
             out.append((b, sp))
     return out
@@ -42,7 +48,7 @@ def name_special_points(branches, dedupe: bool = True):
             for sp in br.special:
                 if not sp.name:
                     for _, q in pts:
-                        if q.kind == sp.kind and abs(q.param - sp.param) < 1e-7:
+                        if _same_point(q, sp, 1e-7):
                             sp.name = q.name
                             break
     return pts

@@ -1,0 +1,133 @@
+"""Pseudo-arclength continuation and special points (acceptance items:
+kappa = 0 grazing parameter, Liouville on every point, SN / PD multipliers
+and brackets, period doubling, fold round and back)."""
+import math
+
+import numpy as np
+import pytest
+
+from gearti.continuation import continue_orbit, pd_branch, resume, shoot
+
+from .conftest import NSTEPS, XI, grazing_root
+
+
+def _liouville(branch, steps):
+    """det M = exp(-2 xi n T) at every point, to the RK4 truncation: the
+    stability function's error z^5/120 per step and eigenvalue gives a
+    relative det error of about n T h^4 / 240 (bound used: 4 times that)."""
+    w = np.asarray(branch.lam)
+    T = 2 * math.pi / w
+    expected = np.exp(-2 * XI * branch.n * T)
+    tol = np.maximum(1e-11, branch.n * T * (T / steps) ** 4 / 60)
+    assert np.all(np.abs(branch.det / expected - 1) < tol)
+
+
+def _check_special(branch):
+    s = np.asarray(branch.s)
+    lam = np.asarray(branch.lam)
+    for sp in branch.special:
+        i = sp.segment
+        # located inside its bracket, which lies inside the detection segment
+        assert sp.s_bracket[0] - 1e-12 <= sp.s <= sp.s_bracket[1] + 1e-12
+        assert s[i] - 1e-12 <= sp.s_bracket[0] and sp.s_bracket[1] <= s[i + 1] + 1e-12
+        assert sp.param_bracket[1] - sp.param_bracket[0] < 1e-8
+        assert sp.param_bracket[0] - 1e-9 <= sp.param <= sp.param_bracket[1] + 1e-9
+        if sp.kind in ("PD", "GR"):  # transversal in the parameter: inside [lam_i, lam_i+1]
+            lo, hi = sorted(lam[i:i + 2])
+            assert lo - 1e-12 <= sp.param <= hi + 1e-12
+        if sp.kind == "SN":
+            assert abs(sp.lam - 1.0) < 1e-6
+            # a fold: the parameter turns back on the segment or the next
+            assert (lam[i + 1] - lam[i]) * (lam[min(i + 2, len(lam) - 1)] - lam[i + 1]) <= 0 or \
+                (lam[i] - lam[max(i - 1, 0)]) * (lam[i + 1] - lam[i]) <= 0
+        if sp.kind == "PD":
+            assert abs(sp.lam + 1.0) < 1e-6
+        if sp.kind == "GR":
+            assert abs(sp.test) < 1e-6  # the orbit touches the surface there
+            assert sp.label_before != sp.label_after
+
+
+def test_grazing_kappa0_matches_linear_amplitude(branch_k0):
+    """kappa = 0: the first grazing point is where E w^2/sqrt(...) = Fm."""
+    gr = [sp for sp in branch_k0.special if sp.kind == "GR"]
+    assert gr, "no grazing found"
+    first = gr[0]
+    assert first.label_before == "1-0-0" and first.label_after == "1-1-0"
+    assert abs(first.param - grazing_root()) < 1e-8
+
+
+def test_branch_k0_structure(branch_k0):
+    kinds = [sp.kind for sp in branch_k0.special]
+    assert kinds.count("SN") >= 2 and kinds.count("PD") >= 2
+    assert "NS" not in kinds  # det M = exp(-2 xi T) < 1: no complex pair on the unit circle
+    labels = branch_k0.labels
+    assert labels[0] == "1-0-0" and labels[-1] == "1-1-1"
+    assert any(l.startswith("U") for l in labels)  # the unstable part is followed
+    _check_special(branch_k0)
+
+
+def test_liouville_every_point(branch_k0, branch_k02):
+    for br in (branch_k0, branch_k02):
+        _liouville(br, NSTEPS)
+
+
+def test_pd_branch_has_twice_the_period(tflow, branch_k0):
+    pd = [sp for sp in branch_k0.special if sp.kind == "PD"][0]
+    b2 = pd_branch(tflow, branch_k0, pd, (0.3, 0.75), ds=0.004, ds_max=0.01, max_points=120)
+    assert b2.n == 2 * branch_k0.n and len(b2) > 10
+    _liouville(b2, NSTEPS)
+    _check_special(b2)
+    # away from the PD point the orbits are not of period 1
+    far = [i for i in range(len(b2)) if np.linalg.norm(np.asarray(b2.x[i]) - pd.x0) > 1e-2]
+    assert far
+    for i in far[:: max(1, len(far) // 5)]:
+        r = tflow.evolve(b2.x[i], None, b2.P_at(b2.lam[i]), n_periods=1, extrema=False)
+        assert np.linalg.norm(r.x - b2.x[i]) > 1e-3
+        r2 = tflow.evolve(b2.x[i], None, b2.P_at(b2.lam[i]), n_periods=2, extrema=False)
+        assert np.linalg.norm(r2.x - b2.x[i]) < 1e-9
+    assert all(l.split("-")[0].lstrip("U") == "2" for l in b2.labels)
+
+
+def test_fold_round_and_back(tflow, branch_k02):
+    """kappa = 0.2: from the stable orbit at w = 0.62, round SN1 onto the
+    unstable branch, then reversed round the fold again: back at w = 0.62 the
+    same orbit; the fold located twice at the same parameter."""
+    o = shoot(tflow, [0.3, 0.0], {"w": 0.62, "kappa": 0.2}, extrema=False)
+    # stop on the unstable branch once it is back below w = 0.645
+    fwd = continue_orbit(tflow, o, "w", (0.6, 0.7), ds=0.005, ds_max=0.01, max_points=200,
+                         detect=("SN",), until=lambda b: b.lam[-1] < 0.645 and not b.stable[-1])
+    assert fwd.stop_reason == "until" and fwd.lam[-1] < 0.645
+    assert not fwd.stable[-1]
+    back = resume(tflow, fwd, (0.62, 0.7), reverse=True, ds=0.005, ds_max=0.01, max_points=200,
+                  detect=("SN",))
+    assert back.stop_reason == "bounds" and back.lam[-1] < 0.62 and back.stable[-1]
+    ret = shoot(tflow, back.x[-1], {"w": 0.62, "kappa": 0.2}, tol=1e-12, extrema=False)
+    assert np.linalg.norm(ret.x0 - o.x0) < 1e-9
+    sn_f = [sp for sp in fwd.special if sp.kind == "SN"]
+    sn_b = [sp for sp in back.special if sp.kind == "SN"]
+    assert len(sn_f) == 1 and len(sn_b) == 1
+    assert abs(sn_f[0].param - sn_b[0].param) < 1e-8
+    sn_main = [sp for sp in branch_k02.special if sp.kind == "SN"][0]
+    assert abs(sn_main.param - sn_f[0].param) < 1e-8
+
+
+def test_seed000_setting_kappa02(branch_k02):
+    """Seed 000 lubricated setting (D = 0.2, Fm = 0.1, E = 0.2, xi = 0.05)
+    with kappa = 0.2: the 1-0-0 -> 1-1-0 grazing, the SN ending the 1-1-0
+    branch, the unstable U1-1-0 branch back to a GR + SN pair where 1-1-1
+    gains stability -- the sequence of seed 000's GR1, SN1, GR2, SN2
+    (w = 0.6335, 0.6556, 0.5695, 0.5694 with the seed's unknown stiffness)."""
+    sp = [(p.kind, p.label_before, p.label_after) for p in branch_k02.special]
+    assert sp[:4] == [("GR", "1-0-0", "1-1-0"), ("SN", "1-1-0", "U1-1-0"), ("GR", "U1-1-0", "U1-1-1"),
+                      ("SN", "U1-1-1", "1-1-1")]
+    gr1, sn1, gr2, sn2 = branch_k02.special[:4]
+    assert 0.6 < gr1.param < sn1.param < 0.7 and 0.55 < sn2.param < gr2.param < gr1.param
+    _check_special(branch_k02)
+
+
+def test_liouville_scipy_flow(sflow, branch_k02):
+    """The independent flow gives det M = exp(-2 xi T) to 1e-10 at branch points."""
+    for i in (0, len(branch_k02) // 2, len(branch_k02) - 1):
+        w = branch_k02.lam[i]
+        r = sflow.evolve(branch_k02.x[i], None, branch_k02.P_at(w), 1, extrema=False)
+        assert abs(np.linalg.det(r.monodromy) / math.exp(-2 * XI * 2 * math.pi / w) - 1) < 1e-10
