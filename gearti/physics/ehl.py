@@ -446,9 +446,12 @@ def _newton(X, Dm, P, H0, k_cav, pH, lam, Z, A, tol, res_tol, max_iter, verbose)
     stride = 1
     lu = None
     nfac = 0
+    last_chord = False
+    rel_prev = np.inf
     it = 0
     for it in range(1, max_iter + 1):
-        need_jac = lu is None or rel > 1e-3
+        # chord (reuse LU) only close to the solution and while it contracts fast
+        need_jac = lu is None or rel > 1e-3 or (last_chord and rel > 0.2 * rel_prev)
         F, H, rH, J = evaluate(P, H0, need_jac)
         if np.any(H <= 0) or not np.all(np.isfinite(F)):
             raise EHLConvergenceError("film thickness became non-positive / non-finite",
@@ -477,6 +480,8 @@ def _newton(X, Dm, P, H0, k_cav, pH, lam, Z, A, tol, res_tol, max_iter, verbose)
         if lu_fixed != k_cav:
             lu = None
             continue
+        last_chord = not need_jac
+        rel_prev = rel
         d = sla.lu_solve(lu, rhs_full / scale, check_finite=False)
         dPv, dH0 = d[:-1], d[-1]
         omega = 1.0                                          # damp only to keep H > 0
