@@ -44,16 +44,16 @@ def pair_load(gear: SpurPair, op: OperatingPoint, s, sharing="stiffness"):
 
 
 def ehl_along_mesh(gear: SpurPair, lub: Lubricant, op: OperatingPoint, n=60, s=None, N=600,
-                   sharing="stiffness", film_stiffness=None, keep_profiles=True, warm_start=False, **ehl_kw):
+                   sharing="stiffness", film_stiffness=None, keep_profiles=True, warm_start=True, **ehl_kw):
     """Solve the EHL problem at ``n`` positions from A to E (or at given ``s``).
 
     Returns Dataset over ``position`` with s, zeta, w, R, u_r, u_s, srr, h_c, h_min, x_min,
     p_max, pH, b, p_spike, X_spike, iterations, residual, optional k_film (``film_stiffness``
     = "global" for seed 000's global oil-film method, "fd" for numerical -dF/dh_c), and the
-    profiles P(position, X), H(position, X) when ``keep_profiles``. By default each position
-    is solved cold with grid sequencing (coarse N/4 solve first), which measured faster than
-    ``warm_start=True`` (start from the neighbouring position's solution: more active-set
-    moves and LU factorisations on the fine grid; 13.0 s vs 8.4 s for 20 positions at N=1000)."""
+    profiles P(position, X), H(position, X) when ``keep_profiles``. ``warm_start`` (default) starts
+    each solve from the neighbouring position's solution, False solves each position cold
+    with grid sequencing. Measured at N=1000 on the seed 000 mesh: 60 positions warm 16-18 s
+    vs cold 24-26 s; 20 positions (wider spacing) warm 13.0 s vs cold 8.4 s."""
     import xarray as xr
     from .stiffness import film_stiffness_fd
     if s is None:
