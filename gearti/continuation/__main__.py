@@ -34,7 +34,12 @@ def main(argv=None):
     ap.add_argument("--max-points", type=int, default=4000)
     ap.add_argument("--seeds-at", type=str, default="")
     ap.add_argument("--csv", type=str, default="")
+    ap.add_argument("--bench", action="store_true",
+                    help="benchmark: one branch of >= 1000 points across [wmin, wmax], timed against the "
+                         "scipy reference flow on a sample of its points")
     a = ap.parse_args(argv)
+    if a.bench:
+        return bench(a)
 
     m = get_model("spur000")
     flow = TaichiFlow(m, steps_per_period=a.steps)
@@ -83,6 +88,40 @@ def main(argv=None):
     if a.csv:
         with open(a.csv, "w") as fh:
             fh.write(bifurcation_table(branches, fmt="csv"))
+    return 0
+
+
+def bench(a):
+    """A >= 1000-point branch with multipliers (Taichi flow) and the scipy
+    reference flow's cost per point on a sample of the same points."""
+    from gearti.models import get_model
+
+    from . import ScipyFlow, TaichiFlow, continue_orbit, shoot
+
+    m = get_model("spur000")
+    flow = TaichiFlow(m, steps_per_period=a.steps)
+    base = {"D": 0.2, "Fm": 0.1, "E": 0.2, "xi": 0.05, "kappa": a.kappa}
+    o = shoot(flow, [0.3, 0.0], {**base, "w": a.wmin}, extrema=False)  # loads the kernel
+    t0 = time.perf_counter()
+    br = continue_orbit(flow, o, "w", (a.wmin, a.wmax), ds=0.004, ds_max=0.004, max_points=a.max_points)
+    t1 = time.perf_counter()
+    mu = br.multipliers
+    print(f"Taichi flow ({a.steps} steps/period): {len(br)} points, w {min(br.lam):.3f}..{max(br.lam):.3f}, "
+          f"{len(br.special)} special points, {t1 - t0:.2f} s ({1e3 * (t1 - t0) / len(br):.2f} ms/point)")
+    sf = ScipyFlow(m)
+    idx = np.linspace(0, len(br) - 1, 8).astype(int)
+    t2 = time.perf_counter()
+    err = 0.0
+    for i in idx:
+        r = sf.evolve(br.x[i], None, br.P_at(br.lam[i]), 1, extrema=False)
+        mus = np.linalg.eigvals(r.monodromy)
+        err = max(err, float(np.max(np.abs(np.sort_complex(mus) - np.sort_complex(mu[i])))))
+    t3 = time.perf_counter()
+    per = (t3 - t2) / len(idx)
+    # a corrector step needs 3 flow evaluations (lam, lam +/- h) and ~3 iterations per point
+    print(f"scipy reference flow: {per:.3f} s per one-period evaluation with monodromy; a {len(br)}-point "
+          f"branch at ~3 corrector iterations x 3 evaluations would take ~{per * 9 * len(br):.0f} s; "
+          f"max multiplier difference on the sample {err:.2e}")
     return 0
 
 

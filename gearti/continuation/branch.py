@@ -163,7 +163,9 @@ class Branch:
         return np.array([np.linalg.det(M) for M in self.mono])
 
     def orbit(self, i: int, flow=None, extrema: bool = False) -> Orbit:
-        """The orbit at point i (re-evaluated with ``flow`` if given)."""
+        """The orbit at point i, re-evaluated with ``flow`` if given (else from
+        the stored data: crossings as the n-period total in row 0, strobe
+        only its last row x(nT) = x0)."""
         P = self.P_at(self.lam[i])
         x = np.asarray(self.x[i])
         s = section_side(self.model, x, P)
@@ -171,8 +173,10 @@ class Branch:
             nsf = self.model.n_surfaces
             c = np.zeros((self.n, nsf, 2), dtype=int)
             c[0] = self.crossings[i]
+            strobe = np.full((self.n, len(x)), np.nan)
+            strobe[-1] = x
             return Orbit(self.model, x, s, P, self.n, np.asarray(self.mono[i]), c, np.full(nsf, np.nan),
-                         np.tile(x, (self.n, 1)), 0.0, 0)
+                         strobe, 0.0, 0)
         r = flow.evolve_batch(x[None], s[None], P[None], self.n, extrema=extrema).member(0)
         return orbit_from_flow(self.model, x, s, P, self.n, r, float(np.linalg.norm(r.x - x)), 0)
 

@@ -16,6 +16,7 @@ from gearti.models import get_model
 
 NSTEPS = int(os.environ.get("GEARTI_TEST_CONT_STEPS", "2048"))
 XI, FM, E, D = 0.05, 0.1, 0.2, 0.2
+KAPPA_SEED = 0.18
 
 
 @pytest.fixture(scope="session")
@@ -51,6 +52,9 @@ def branch_k0(tflow):
 
 @pytest.fixture(scope="session")
 def branch_k02(tflow):
-    """kappa = 0.2 (seed 000 lubricated setting), w from 0.5 up to 0.75."""
-    o = shoot(tflow, [0.3, 0.0], {"w": 0.5, "kappa": 0.2}, extrema=False)
-    return continue_orbit(tflow, o, "w", (0.5, 0.75), ds=0.01, ds_max=0.02, max_points=400)
+    """Seed 000 lubricated setting with kappa = 0.18 (the stiffness
+    fluctuation that reproduces seed 000's Table 4), w from 0.5 up to 0.95:
+    GR1, SN1, the unstable U1-1-0 branch back to GR2 + SN2, 1-1-1 up to SN3,
+    back to SN4 and on."""
+    o = shoot(tflow, [0.3, 0.0], {"w": 0.5, "kappa": KAPPA_SEED}, extrema=False)
+    return continue_orbit(tflow, o, "w", (0.5, 0.95), ds=0.01, ds_max=0.02, max_points=400)

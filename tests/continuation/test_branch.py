@@ -8,7 +8,7 @@ import pytest
 
 from gearti.continuation import continue_orbit, pd_branch, resume, shoot
 
-from .conftest import NSTEPS, XI, grazing_root
+from .conftest import KAPPA_SEED, NSTEPS, XI, grazing_root
 
 
 def _liouville(branch, steps):
@@ -89,19 +89,19 @@ def test_pd_branch_has_twice_the_period(tflow, branch_k0):
 
 
 def test_fold_round_and_back(tflow, branch_k02):
-    """kappa = 0.2: from the stable orbit at w = 0.62, round SN1 onto the
-    unstable branch, then reversed round the fold again: back at w = 0.62 the
-    same orbit; the fold located twice at the same parameter."""
-    o = shoot(tflow, [0.3, 0.0], {"w": 0.62, "kappa": 0.2}, extrema=False)
+    """From the stable orbit at w = 0.62, round SN1 onto the unstable branch,
+    then reversed round the fold again: back at w = 0.62 the same orbit, the
+    fold located twice at the same parameter."""
+    pr = {"w": 0.62, "kappa": KAPPA_SEED}
+    o = shoot(tflow, [0.3, 0.0], pr, extrema=False)
     # stop on the unstable branch once it is back below w = 0.645
     fwd = continue_orbit(tflow, o, "w", (0.6, 0.7), ds=0.005, ds_max=0.01, max_points=200,
                          detect=("SN",), until=lambda b: b.lam[-1] < 0.645 and not b.stable[-1])
     assert fwd.stop_reason == "until" and fwd.lam[-1] < 0.645
-    assert not fwd.stable[-1]
     back = resume(tflow, fwd, (0.62, 0.7), reverse=True, ds=0.005, ds_max=0.01, max_points=200,
                   detect=("SN",))
     assert back.stop_reason == "bounds" and back.lam[-1] < 0.62 and back.stable[-1]
-    ret = shoot(tflow, back.x[-1], {"w": 0.62, "kappa": 0.2}, tol=1e-12, extrema=False)
+    ret = shoot(tflow, back.x[-1], pr, tol=1e-12, extrema=False)
     assert np.linalg.norm(ret.x0 - o.x0) < 1e-9
     sn_f = [sp for sp in fwd.special if sp.kind == "SN"]
     sn_b = [sp for sp in back.special if sp.kind == "SN"]
@@ -111,17 +111,23 @@ def test_fold_round_and_back(tflow, branch_k02):
     assert abs(sn_main.param - sn_f[0].param) < 1e-8
 
 
-def test_seed000_setting_kappa02(branch_k02):
-    """Seed 000 lubricated setting (D = 0.2, Fm = 0.1, E = 0.2, xi = 0.05)
-    with kappa = 0.2: the 1-0-0 -> 1-1-0 grazing, the SN ending the 1-1-0
-    branch, the unstable U1-1-0 branch back to a GR + SN pair where 1-1-1
-    gains stability -- the sequence of seed 000's GR1, SN1, GR2, SN2
-    (w = 0.6335, 0.6556, 0.5695, 0.5694 with the seed's unknown stiffness)."""
-    sp = [(p.kind, p.label_before, p.label_after) for p in branch_k02.special]
-    assert sp[:4] == [("GR", "1-0-0", "1-1-0"), ("SN", "1-1-0", "U1-1-0"), ("GR", "U1-1-0", "U1-1-1"),
-                      ("SN", "U1-1-1", "1-1-1")]
-    gr1, sn1, gr2, sn2 = branch_k02.special[:4]
-    assert 0.6 < gr1.param < sn1.param < 0.7 and 0.55 < sn2.param < gr2.param < gr1.param
+# seed 000, Table 4 (lubricated, D = 0.2, Fm = 0.1, E = 0.2, xi = 0.05)
+SEED_TABLE4 = [("GR", 0.63353412, "1-0-0", "1-1-0"), ("SN", 0.65557596, "1-1-0", "U1-1-0"),
+               ("GR", 0.56952955, "U1-1-0", "U1-1-1"), ("SN", 0.56940263, "U1-1-1", "1-1-1"),
+               ("SN", 0.93419943, "1-1-1", "U1-1-1"), ("SN", 0.86923587, "U1-1-1", "1-1-1")]
+
+
+def test_seed000_table4(branch_k02):
+    """With kappa = 0.18 the branch through seed 000's hysteresis region has
+    the special points of seed 000's Table 4 (GR1, SN1, GR2, SN2, SN3, SN4)
+    in the same order and with the same transitions, at the published
+    frequencies to 5e-7 (the table's GR entries are ~1e-7 off ours; the SN
+    entries agree to ~1e-8)."""
+    got = [(p.kind, p.param, p.label_before, p.label_after) for p in branch_k02.special]
+    assert len(got) >= len(SEED_TABLE4)
+    for (k, w, a, b), (k2, w2, a2, b2) in zip(SEED_TABLE4, got):
+        assert (k, a, b) == (k2, a2, b2)
+        assert abs(w - w2) < 5e-7, (k, w, w2)
     _check_special(branch_k02)
 
 
