@@ -137,3 +137,24 @@ def test_liouville_scipy_flow(sflow, branch_k02):
         w = branch_k02.lam[i]
         r = sflow.evolve(branch_k02.x[i], None, branch_k02.P_at(w), 1, extrema=False)
         assert abs(np.linalg.det(r.monodromy) / math.exp(-2 * XI * 2 * math.pi / w) - 1) < 1e-10
+
+
+@pytest.mark.parametrize("param", ["E", "Fm"])
+def test_grazing_in_other_parameters(tflow, param):
+    """kappa = 0, w = 0.5: continued in E (upwards) or Fm (downwards) the
+    1-0-0 orbit grazes X = +D where the linear amplitude equals Fm:
+    E = Fm sqrt((1 - w^2)^2 + (2 xi w)^2) / w^2, or Fm = A(w, E)."""
+    from .conftest import E, FM
+
+    w = 0.5
+    den = math.sqrt((1 - w**2) ** 2 + (2 * XI * w) ** 2)
+    if param == "E":
+        start, bounds, direction, exact = {"E": 0.1}, (0.1, 0.3), 1, FM * den / w**2
+    else:
+        start, bounds, direction, exact = {"Fm": 0.2}, (0.0, 0.2), -1, E * w**2 / den
+    o = shoot(tflow, [0.4, 0.0], {"w": w, "kappa": 0.0, **start}, extrema=False)
+    br = continue_orbit(tflow, o, param, bounds, ds=0.01, ds_max=0.02, direction=direction,
+                        max_points=60, until=lambda b: "GR" in [s.kind for s in b.special])
+    gr = [sp for sp in br.special if sp.kind == "GR"]
+    assert gr and gr[0].label_before == "1-0-0"
+    assert abs(gr[0].param - exact) < 1e-8
