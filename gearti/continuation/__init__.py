@@ -6,6 +6,7 @@
 * :mod:`.branch`: pseudo-arclength continuation with SN / PD / NS / GR
   detection and location, period-doubling branch switching;
 * :mod:`.coexist`: coexisting orbits at one parameter point;
+* :mod:`.seeding`: branches from a set of orbits (a sweep's attractors);
 * :mod:`.tables`: branches as an xarray Dataset and the bifurcation table.
 
 See docs/continuation.md.
@@ -14,10 +15,11 @@ from .flow import Flow, FlowResult, ScipyFlow, TaichiFlow, rk4_extrema, section_
 from .shooting import Orbit, ShootingError, minimal_period, npq, npq_label, shoot, shoot_many
 from .branch import Branch, ContinuationError, SpecialPoint, continue_orbit, pd_branch, resume
 from .coexist import coexisting_orbits, describe_orbits
+from .seeding import continue_from_orbits, on_branch
 from .tables import bifurcation_table, branches_to_dataset, name_special_points, special_points
 
 __all__ = ["Flow", "FlowResult", "ScipyFlow", "TaichiFlow", "rk4_extrema", "section_side",
            "Orbit", "ShootingError", "minimal_period", "npq", "npq_label", "shoot", "shoot_many",
            "Branch", "ContinuationError", "SpecialPoint", "continue_orbit", "pd_branch", "resume",
-           "coexisting_orbits", "describe_orbits",
+           "coexisting_orbits", "describe_orbits", "continue_from_orbits", "on_branch",
            "bifurcation_table", "branches_to_dataset", "name_special_points", "special_points"]

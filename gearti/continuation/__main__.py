@@ -8,7 +8,8 @@ Fm = 0.1, E = 0.2, xi = 0.05, K = 1 + kappa cos(w tau)), switches at every
 PD point onto the period-doubled branch (``--pd-levels`` deep), optionally
 seeds further branches from coexisting orbits found from random initial
 states at the ``--seeds-at`` frequencies, and prints the bifurcation table
-(seed 000 Table 4 format) with timings.
+(seed 000 Table 4 format) with timings. ``--bench`` times a >= 1000-point
+branch against the scipy reference flow.
 """
 from __future__ import annotations
 
@@ -22,8 +23,8 @@ import numpy as np
 def main(argv=None):
     from gearti.models import get_model
 
-    from . import (ContinuationError, TaichiFlow, bifurcation_table, coexisting_orbits, continue_orbit,
-                   describe_orbits, pd_branch, shoot)
+    from . import TaichiFlow, bifurcation_table, coexisting_orbits, describe_orbits, shoot
+    from .seeding import continue_from_orbits
 
     ap = argparse.ArgumentParser(prog="python -m gearti.continuation", description=__doc__.split("\n\n")[0])
     ap.add_argument("--kappa", type=float, default=0.2)
@@ -32,7 +33,10 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=512)
     ap.add_argument("--pd-levels", type=int, default=1)
     ap.add_argument("--max-points", type=int, default=4000)
-    ap.add_argument("--seeds-at", type=str, default="")
+    ap.add_argument("--seeds-at", type=str, default="",
+                    help="comma-separated w values: coexisting orbits from 24 random states there, each not on "
+                         "a branch yet continued both ways")
+    ap.add_argument("--max-period", type=int, default=3)
     ap.add_argument("--csv", type=str, default="")
     ap.add_argument("--bench", action="store_true",
                     help="benchmark: one branch of >= 1000 points across [wmin, wmax], timed against the "
@@ -49,36 +53,24 @@ def main(argv=None):
     t0 = time.perf_counter()
     o = shoot(flow, [base["Fm"] + base["D"], 0.0], {**base, "w": a.wmin}, extrema=False)
     t1 = time.perf_counter()
-    main_br = continue_orbit(flow, o, "w", bounds, origin=f"1-0-0 at w = {a.wmin}", **kw)
+    branches = continue_from_orbits(flow, [o], "w", bounds, both_ways=False, pd_levels=a.pd_levels, **kw)
     t2 = time.perf_counter()
-    print(f"main branch: {len(main_br)} points in {t2 - t1:.2f} s ({main_br.stop_reason}); "
-          f"first Taichi call incl. kernel load {t1 - t0:.1f} s", file=sys.stderr)
-    branches = [main_br]
-    frontier = [main_br]
-    for _level in range(a.pd_levels):
-        nxt = []
-        for br in frontier:
-            for sp in br.special:
-                if sp.kind != "PD":
-                    continue
-                if any(b.origin == f"PD at {sp.param:.10g}" for b in branches):
-                    continue
-                try:
-                    b2 = pd_branch(flow, br, sp, bounds, ds=0.004, ds_max=0.02, max_points=a.max_points // 2)
-                except ContinuationError as e:
-                    print(f"  PD {sp.param:.8f}: {e}", file=sys.stderr)
-                    continue
-                print(f"  period-{b2.n} branch from PD {sp.param:.8f}: {len(b2)} points ({b2.stop_reason})",
-                      file=sys.stderr)
-                branches.append(b2)
-                nxt.append(b2)
-        frontier = nxt
+    for b in branches:
+        print(f"  period-{b.n} branch from {b.origin}: {len(b)} points ({b.stop_reason})", file=sys.stderr)
+    print(f"{len(branches)} branches in {t2 - t1:.1f} s; first Taichi call incl. kernel load {t1 - t0:.1f} s",
+          file=sys.stderr)
     if a.seeds_at:
         rng = np.random.default_rng(0)
         seeds = rng.uniform([-1.0, -1.0], [1.0, 1.0], (24, 2))
         for w in (float(v) for v in a.seeds_at.split(",")):
-            orbs = coexisting_orbits(flow, {**base, "w": w}, seeds=seeds, max_period=3, branches=branches)
+            orbs = coexisting_orbits(flow, {**base, "w": w}, seeds=seeds, max_period=a.max_period,
+                                     branches=branches)
             print(describe_orbits(orbs, f"w = {w}"))
+            more = continue_from_orbits(flow, orbs, "w", bounds, pd_levels=a.pd_levels, branches=branches, **kw)
+            for b in more:
+                print(f"  period-{b.n} branch from {b.origin}: {len(b)} points ({b.stop_reason})",
+                      file=sys.stderr)
+            branches += more
     t3 = time.perf_counter()
     print(f"total {t3 - t0:.1f} s, {sum(len(b) for b in branches)} branch points, "
           f"{flow.calls} Taichi calls", file=sys.stderr)

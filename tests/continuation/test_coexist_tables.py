@@ -65,3 +65,25 @@ def test_dataset_and_table(tflow, branch_k0):
     # round trip through netCDF-compatible types
     ds2 = ds.copy()
     assert ds2.label.dtype.kind == "U"
+
+
+def test_branches_from_orbits_seed000_pd2(tflow):
+    """Seed 000 at w = 0.919 (kappa = 0.18) has an unstable U3-3-2 orbit;
+    continued both ways from there it regains stability by a period doubling
+    at seed 000's PD2 (w = 0.90242604, Table 4); a second call with the new
+    branches finds the orbit already on them and adds nothing."""
+    from gearti.continuation import continue_from_orbits, on_branch
+
+    from .conftest import KAPPA_SEED
+
+    o = shoot(tflow, [-0.24676878, 0.10792247], {"w": 0.919, "kappa": KAPPA_SEED}, n=3, extrema=False)
+    assert o.label == "U3-3-2"
+    new = continue_from_orbits(tflow, [o], "w", (0.895, 0.925), pd_levels=0, ds=0.005, ds_max=0.01,
+                               max_points=80)
+    assert len(new) == 2 and all(b.n == 3 for b in new)
+    pds = [sp for b in new for sp in b.special if sp.kind == "PD"]
+    assert len(pds) == 1
+    assert abs(pds[0].param - 0.90242604) < 5e-7
+    assert {pds[0].label_before, pds[0].label_after} == {"U3-3-2", "3-3-2"}
+    assert on_branch(tflow, o, new[0])
+    assert continue_from_orbits(tflow, [o], "w", (0.895, 0.925), branches=new, pd_levels=0) == []
