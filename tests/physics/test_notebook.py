@@ -13,6 +13,7 @@ NB = Path(__file__).resolve().parents[2] / "notebooks" / "02_lubrication.ipynb"
 def test_notebook_runs_top_to_bottom(tmp_path, monkeypatch):
     monkeypatch.setenv("GEARTI_SMALL", "1")
     monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "1")       # the kernel is a fresh process
     nb = nbformat.read(NB, as_version=4)
     client = nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
                                      resources={"metadata": {"path": str(tmp_path)}})
