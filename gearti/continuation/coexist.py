@@ -21,7 +21,7 @@ import numpy as np
 from .flow import as_packed, section_side
 from .shooting import Orbit, ShootingError, minimal_period, shoot, shoot_many
 
-__all__ = ["coexisting_orbits", "describe_orbits"]
+__all__ = ["coexisting_orbits", "describe_orbits", "branch_guesses"]
 
 
 def _reduce(flow, orb: Orbit, tol) -> Orbit | None:
@@ -32,6 +32,25 @@ def _reduce(flow, orb: Orbit, tol) -> Orbit | None:
         return shoot(flow, orb.x0, orb.P, n=d, tol=tol)
     except ShootingError:
         return None
+
+
+def branch_guesses(branch, P):
+    """Section states interpolated linearly where ``branch`` crosses the
+    parameter value of the packed parameters ``P`` (none if the branch's
+    other parameters differ from ``P``)."""
+    model = branch.model
+    ip = branch.ip
+    other = np.delete(np.arange(model.n_params), ip)
+    if not np.allclose(np.asarray(branch.P0)[other], np.asarray(P)[other], rtol=0, atol=1e-12):
+        return
+    lam0 = P[ip]
+    lam = np.asarray(branch.lam)
+    xs = np.asarray(branch.x)
+    for i in range(len(lam) - 1):
+        a, b = lam[i] - lam0, lam[i + 1] - lam0
+        if a == 0 or a * b < 0:
+            th = 0.0 if a == 0 else a / (a - b)
+            yield xs[i] + th * (xs[i + 1] - xs[i])
 
 
 def coexisting_orbits(flow, params, seeds=(), max_period: int = 4, branches=(), transient: int = 0,
@@ -70,22 +89,11 @@ def coexisting_orbits(flow, params, seeds=(), max_period: int = 4, branches=(), 
             for o in shoot_many(flow, X, P, n=n, tol=tol, extrema=extrema):
                 add(o)
     for br in branches:
-        ip = br.ip
-        lam0 = P[ip]
-        other = np.delete(np.arange(model.n_params), ip)
-        if not np.allclose(np.asarray(br.P0)[other], P[other], rtol=0, atol=1e-12):
-            continue
-        lam = np.asarray(br.lam)
-        xs = np.asarray(br.x)
-        for i in range(len(lam) - 1):
-            a, b = lam[i] - lam0, lam[i + 1] - lam0
-            if a == 0 or a * b < 0:
-                th = 0.0 if a == 0 else a / (a - b)
-                x = xs[i] + th * (xs[i + 1] - xs[i])
-                try:
-                    add(shoot(flow, x, P, n=br.n, tol=tol, extrema=extrema))
-                except ShootingError:
-                    pass
+        for x in branch_guesses(br, P):
+            try:
+                add(shoot(flow, x, P, n=br.n, tol=tol, extrema=extrema))
+            except ShootingError:
+                pass
     found.sort(key=lambda o: (o.n, not o.stable, o.label, float(o.x0[0])))
     return found
 

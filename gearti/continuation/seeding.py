@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from .branch import Branch, ContinuationError, continue_orbit, pd_branch
+from .coexist import branch_guesses
 from .shooting import Orbit, ShootingError, shoot
 
 __all__ = ["on_branch", "continue_from_orbits"]
@@ -17,30 +18,18 @@ def on_branch(flow, orbit: Orbit, branch: Branch, tol: float = 1e-6) -> bool:
     """Whether ``orbit`` lies on ``branch`` (same period and fixed parameters,
     and Newton from the branch's interpolated state at the orbit's parameter
     value lands on the same orbit)."""
-    model = flow.model
     if branch.n != orbit.n:
         return False
-    ip = branch.ip
-    other = np.delete(np.arange(model.n_params), ip)
-    if not np.allclose(np.asarray(branch.P0)[other], orbit.P[other], rtol=0, atol=1e-12):
-        return False
-    lam0 = orbit.P[ip]
-    lam = np.asarray(branch.lam)
-    xs = np.asarray(branch.x)
-    for i in range(len(lam) - 1):
-        a, b = lam[i] - lam0, lam[i + 1] - lam0
-        if a == 0 or a * b < 0:
-            th = 0.0 if a == 0 else a / (a - b)
-            x = xs[i] + th * (xs[i + 1] - xs[i])
-            # cheap test first: near one of the orbit's section points at all?
-            if np.min(np.linalg.norm(orbit.strobe - x[None], axis=1)) > 0.05:
-                continue
-            try:
-                o = shoot(flow, x, orbit.P, n=orbit.n, extrema=False)
-            except ShootingError:
-                continue
-            if o.same_as(orbit, tol):
-                return True
+    for x in branch_guesses(branch, orbit.P):
+        # cheap test first: near one of the orbit's section points at all?
+        if np.min(np.linalg.norm(orbit.strobe - x[None], axis=1)) > 0.05:
+            continue
+        try:
+            o = shoot(flow, x, orbit.P, n=orbit.n, extrema=False)
+        except ShootingError:
+            continue
+        if o.same_as(orbit, tol):
+            return True
     return False
 
 
