@@ -16,10 +16,10 @@ from .shooting import Orbit, ShootingError, minimal_period, npq, npq_label, shoo
 from .branch import Branch, ContinuationError, SpecialPoint, continue_orbit, pd_branch, resume
 from .coexist import coexisting_orbits, describe_orbits
 from .seeding import continue_from_orbits, on_branch
-from .tables import bifurcation_table, branches_to_dataset, name_special_points, special_points
+from .tables import bifurcation_table, branch_segments, branches_to_dataset, name_special_points, special_points
 
 __all__ = ["Flow", "FlowResult", "ScipyFlow", "TaichiFlow", "rk4_extrema", "section_side",
            "Orbit", "ShootingError", "minimal_period", "npq", "npq_label", "shoot", "shoot_many",
            "Branch", "ContinuationError", "SpecialPoint", "continue_orbit", "pd_branch", "resume",
-           "coexisting_orbits", "describe_orbits", "continue_from_orbits", "on_branch",
+           "coexisting_orbits", "describe_orbits", "continue_from_orbits", "on_branch", "branch_segments",
            "bifurcation_table", "branches_to_dataset", "name_special_points", "special_points"]

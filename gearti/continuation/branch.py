@@ -114,7 +114,9 @@ class Branch:
     Arrays over the points: ``lam`` (k,), ``x`` (k, n_state), ``mono`` (k,
     n_state, n_state), ``crossings`` (k, n_surfaces, 2) summed over the n
     periods, ``s`` arclength, ``tangent`` (k, n_state + 1), ``newton``
-    corrector iterations; ``special`` the located points in branch order.
+    corrector iterations; ``section`` (k, n, n_state) the orbit's section
+    points x(T), ..., x(nT); ``special`` the located points in branch order;
+    ``unlocated`` (kind, segment) of detected points whose location failed.
     """
 
     model: object = field(repr=False)
@@ -132,6 +134,8 @@ class Branch:
     special: list = field(default_factory=list)
     stop_reason: str = ""
     origin: str = ""
+    section: list = field(default_factory=list, repr=False)
+    unlocated: list = field(default_factory=list)
 
     def __len__(self):
         return len(self.lam)
@@ -435,6 +439,7 @@ def continue_orbit(flow, orbit: Orbit, param: str, bounds, ds: float = 0.01, ds_
         br.s.append(float(s))
         br.tangent.append(np.array(t))
         br.newton.append(int(e.get("iterations", 0)))
+        br.section.append(np.array(e["strobe"]))
 
     add(u, e, t, 0.0)
     u0 = u.copy()
@@ -473,10 +478,14 @@ def continue_orbit(flow, orbit: Orbit, param: str, bounds, ds: float = 0.01, ds_
                     sp = _locate(prob, u, un, e, en, kind, locate_tol, br, seg, s_tot)
                     if sp is not None:
                         found.append(sp)
+                    else:
+                        br.unlocated.append((kind, seg))
             if "GR" in detect and not np.array_equal(np.asarray(e["cross"]), np.asarray(en["cross"])):
                 sp = _locate(prob, u, un, e, en, "GR", locate_tol, br, seg, s_tot)
                 if sp is not None:
                     found.append(sp)
+                else:
+                    br.unlocated.append(("GR", seg))
         found.sort(key=lambda p: p.s)
         br.special.extend(found)
         add(un, en, tn, s_new)

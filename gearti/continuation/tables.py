@@ -10,7 +10,8 @@ import math
 
 import numpy as np
 
-__all__ = ["name_special_points", "special_points", "branches_to_dataset", "bifurcation_table"]
+__all__ = ["name_special_points", "special_points", "branches_to_dataset", "bifurcation_table",
+           "branch_segments"]
 
 
 def _same_point(q, sp, tol):
@@ -81,6 +82,8 @@ def branches_to_dataset(branches):
     f = lambda *shape: np.full(shape, np.nan)  # noqa: E731
     lam, s, det, amax = f(nb, npt), f(nb, npt), f(nb, npt), f(nb, npt)
     x0 = f(nb, npt, ns)
+    nmax = max(br.n for br in branches)
+    section = f(nb, npt, nmax, ns)
     mre, mim = f(nb, npt, ns), f(nb, npt, ns)
     stable = np.full((nb, npt), -1, dtype=np.int8)
     cross = np.full((nb, npt, nsf, 2), -1, dtype=np.int32)
@@ -93,6 +96,8 @@ def branches_to_dataset(branches):
         lam[b, :k] = br.lam
         s[b, :k] = br.s
         x0[b, :k] = np.asarray(br.x)
+        if len(br.section) == k:
+            section[b, :k, : br.n] = np.asarray(br.section)
         mu = br.multipliers
         mre[b, :k], mim[b, :k] = mu.real, mu.imag
         amax[b, :k] = np.abs(mu[:, 0])
@@ -126,6 +131,8 @@ def branches_to_dataset(branches):
             "param": (dims, lam, {"long_name": param}),
             "arclength": (dims, s),
             "x0": (dims + ("state",), x0, {"long_name": "section state at t = 0"}),
+            "section": (dims + ("phase", "state"), section,
+                        {"long_name": "section points x(T), ..., x(nT) = x0 (NaN past the period)"}),
             "mult_re": (dims + ("mult",), mre),
             "mult_im": (dims + ("mult",), mim),
             "mult_abs_max": (dims, amax),
@@ -141,7 +148,8 @@ def branches_to_dataset(branches):
             **{k: (("special",), v) for k, v in sp.items()},
             "sp_x0": (("special", "state"), spx),
         },
-        coords={"branch": np.arange(nb), "point": np.arange(npt), "state": list(model.state_names),
+        coords={"branch": np.arange(nb), "point": np.arange(npt), "phase": np.arange(1, nmax + 1),
+                "state": list(model.state_names),
                 "mult": np.arange(ns), "surface": list(model.surfaces), "direction": ["decreasing", "increasing"],
                 "npq": ["p", "q"][: len(model.npq_surfaces)], "special": np.arange(nsp)},
         attrs={"model": model.name, "parameter": param,
@@ -190,3 +198,28 @@ def bifurcation_table(branches, fmt: str = "markdown", digits: int = 10) -> str:
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
     return "\n".join(lines) + "\n"
+
+
+def branch_segments(ds, state: int = 0):
+    """For the diagram overlay: each branch of a :func:`branches_to_dataset`
+    Dataset cut into runs of constant stability. Returns a list of dicts
+    ``branch, stable, param (k,), values (k, n)`` with ``values`` the
+    ``state`` component of the n section points (one line per phase; stable
+    runs drawn solid, unstable dashed). Consecutive runs share their joining
+    point so the lines connect."""
+    out = []
+    for b in ds.branch.values:
+        k = int(ds.n_points.values[b])
+        n = int(ds.period.values[b])
+        lam = ds.param.values[b, :k]
+        st = ds.stable.values[b, :k]
+        val = ds.section.values[b, :k, :n, state]
+        i = 0
+        while i < k:
+            j = i
+            while j + 1 < k and st[j + 1] == st[i]:
+                j += 1
+            hi = min(j + 2, k)  # include the first point of the next run
+            out.append(dict(branch=int(b), stable=bool(st[i] == 1), param=lam[i:hi], values=val[i:hi]))
+            i = j + 1
+    return out

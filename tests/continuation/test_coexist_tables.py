@@ -87,3 +87,18 @@ def test_branches_from_orbits_seed000_pd2(tflow):
     assert {pds[0].label_before, pds[0].label_after} == {"U3-3-2", "3-3-2"}
     assert on_branch(tflow, o, new[0])
     assert continue_from_orbits(tflow, [o], "w", (0.895, 0.925), branches=new, pd_levels=0) == []
+
+
+def test_branch_segments(branch_k0):
+    from gearti.continuation.tables import branch_segments
+
+    ds = branches_to_dataset([branch_k0])
+    assert np.allclose(ds.section.values[0, : len(branch_k0), 0], np.asarray(branch_k0.x))
+    segs = branch_segments(ds)
+    st = branch_k0.stable
+    runs = 1 + int(np.sum(st[1:] != st[:-1]))
+    assert len(segs) == runs
+    assert segs[0]["stable"] and any(not s["stable"] for s in segs)
+    assert sum(len(s["param"]) for s in segs) == len(branch_k0) + runs - 1
+    for s in segs:
+        assert s["values"].shape == (len(s["param"]), 1)
