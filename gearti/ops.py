@@ -19,4 +19,5 @@ np_ops = types.SimpleNamespace(
     sign=np.sign,
     minimum=np.minimum,
     maximum=np.maximum,
+    let=lambda v: v,
 )

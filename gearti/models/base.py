@@ -7,7 +7,11 @@ model object drives three integrators: the Taichi ensemble kernel
 (:mod:`gearti.reference`) and the scipy reference flow. It therefore writes
 its mathematics **once**, against a small ``ops`` namespace
 (``ops.where``, ``ops.cos``, ``ops.sin``, ``ops.exp``, ``ops.sqrt``,
-``ops.abs``) that is bound to numpy or to Taichi.
+``ops.abs``, ``ops.let``) that is bound to numpy or to Taichi. Model
+functions are plain Python run at kernel-trace time, so an intermediate used
+more than once (a recurrence) must be wrapped in ``ops.let(...)``, which
+materialises it as a kernel-local variable; otherwise the expression tree
+grows exponentially and compilation stalls.
 
 A model provides, exactly:
 

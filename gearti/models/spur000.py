@@ -63,12 +63,12 @@ class Spur000(GearModel):
 
     def terms(self, ops, t, p):
         w = p[self.ix["w"]]
-        c1, s1 = ops.cos(w * t), ops.sin(w * t)
+        c1, s1 = ops.let(ops.cos(w * t)), ops.let(ops.sin(w * t))
         # harmonics by the angle-addition recurrence: two trig calls in all
         ck, sk = c1, s1
         K = 1.0 + p[self.ix["kc1"]] * c1 + p[self.ix["ks1"]] * s1
         for k in range(2, NH + 1):
-            ck, sk = ck * c1 - sk * s1, sk * c1 + ck * s1
+            ck, sk = ops.let(ck * c1 - sk * s1), ops.let(sk * c1 + ck * s1)
             K = K + p[self.ix[f"kc{k}"]] * ck + p[self.ix[f"ks{k}"]] * sk
         F = p[self.ix["Fm"]] + p[self.ix["E"]] * w * w * c1
         return (K, F)
