@@ -1,0 +1,358 @@
+"""The sweep: a spec's grid of parameters times initial conditions, run chunk
+by chunk through the ensemble kernel, analysed, written to a zarr archive.
+
+``plan_sweep(spec)`` fixes the Dataset layout and the list of chunks;
+``run_chunk(plan, i, carry)`` is a pure function from a chunk to its arrays
+(the unit of work a distributed executor hands out); ``run_sweep`` is the
+in-process driver with progress bar and resume.
+
+Dataset layout (dims): ``[sweep,] <axes...>, ic`` per member, with
+``sample`` (recorded periods), ``state``, ``surface``, ``direction`` and
+``attractor`` where relevant. ``sweep`` exists only in follow mode (values
+``up``/``down``: the forward and backward branches of a multi-initial
+diagram, the red and blue of seed 000's figures).
+"""
+from __future__ import annotations
+
+import json
+import platform
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from . import __version__
+from .analysis import MOTION_CODES, classify, detect_period, find_attractors, npq_counts
+from .spec import Spec
+from .store import Archive, ArchiveMismatchError, open_archive
+
+__all__ = ["plan_sweep", "run_chunk", "run_sweep", "SweepPlan", "provenance"]
+
+
+def _versions():
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = {"gearti": __version__, "python": platform.python_version()}
+    for pkg in ("taichi", "numpy", "scipy", "xarray", "zarr"):
+        try:
+            out[pkg] = version(pkg)
+        except PackageNotFoundError:  # pragma: no cover
+            out[pkg] = "absent"
+    return out
+
+
+def _git_commit():
+    here = Path(__file__).resolve().parent
+    try:
+        c = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5)
+        if c.returncode != 0:
+            return "unknown"
+        d = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=here,
+                           capture_output=True, text=True, timeout=5)
+        return c.stdout.strip() + ("-dirty" if d.stdout.strip() else "")
+    except Exception:  # pragma: no cover
+        return "unknown"
+
+
+def provenance(spec_text: str | None = None) -> dict:
+    """Provenance attrs for any Dataset gearti writes."""
+    v = _versions()
+    out = {"gearti_version": v["gearti"], "git_commit": _git_commit(), "versions": json.dumps(v)}
+    if spec_text is not None:
+        out["spec"] = spec_text
+    return out
+
+
+@dataclass
+class SweepPlan:
+    spec: Spec
+    point_dims: tuple          # dims of a parameter point, e.g. ("sweep", "w") or ("w", "E")
+    member_dims: tuple         # point_dims + ("ic",)
+    chunk_len: int
+    chunks: list               # list of (sweep_index or None, start, stop) along the first axis
+
+    @property
+    def model(self):
+        return self.spec.model_obj
+
+    def region(self, i):
+        s, a, b = self.chunks[i]
+        ax0 = self.spec.axis_names[0] if self.spec.axes else None
+        reg = {}
+        if s is not None:
+            reg["sweep"] = slice(s, s + 1)
+        if ax0:
+            reg[ax0] = slice(a, b)
+        return reg
+
+    def order(self):
+        """Chunk order honouring follow dependencies (up: ascending, down: descending)."""
+        if not self.spec.follow:
+            return list(range(len(self.chunks)))
+        out = []
+        for si, d in enumerate(self.spec.initial["directions"]):
+            idx = [i for i, c in enumerate(self.chunks) if c[0] == si]
+            out.extend(idx if d == "up" else idx[::-1])
+        return out
+
+    def predecessor(self, i):
+        """The chunk whose final states seed chunk i (follow mode), or None."""
+        if not self.spec.follow:
+            return None
+        s, a, b = self.chunks[i]
+        d = self.spec.initial["directions"][s]
+        same = [j for j, c in enumerate(self.chunks) if c[0] == s]
+        pos = same.index(i)
+        if d == "up":
+            return same[pos - 1] if pos > 0 else None
+        return same[pos + 1] if pos + 1 < len(same) else None
+
+    def members_in(self, i):
+        s, a, b = self.chunks[i]
+        rest = int(np.prod(self.spec.shape[1:])) if len(self.spec.shape) > 1 else 1
+        return (b - a) * rest * self.spec.n_ic
+
+    @property
+    def n_members(self):
+        return sum(self.members_in(i) for i in range(len(self.chunks)))
+
+
+def plan_sweep(spec: Spec) -> SweepPlan:
+    axes = spec.axis_names
+    pdims = (("sweep",) if spec.follow else ()) + tuple(axes)
+    n0 = spec.shape[0] if axes else 1
+    c = min(spec.output["chunk"], n0)
+    blocks = [(a, min(a + c, n0)) for a in range(0, n0, c)]
+    if spec.follow:
+        chunks = [(si, a, b) for si in range(len(spec.initial["directions"])) for a, b in blocks]
+    else:
+        chunks = [(None, a, b) for a, b in blocks]
+    return SweepPlan(spec, pdims, pdims + ("ic",), c, chunks)
+
+
+def _coords(plan: SweepPlan) -> xr.Dataset:
+    spec, m = plan.spec, plan.model
+    coords = {}
+    if spec.follow:
+        coords["sweep"] = ("sweep", list(spec.initial["directions"]),
+                           {"long_name": "follow direction along the axis", "units": "1"})
+    for k, v in spec.axes.items():
+        p = m.param(k)
+        coords[k] = (k, v, {"units": p.unit, "long_name": p.doc})
+    coords["ic"] = ("ic", np.arange(spec.n_ic), {"units": "1", "long_name": "initial condition index"})
+    coords["sample"] = ("sample", np.arange(spec.scheme.record), {
+        "units": "forcing periods", "long_name": "recorded period (after the transient)"})
+    coords["state"] = ("state", list(m.state_names), {"units": "1"})
+    coords["surface"] = ("surface", list(m.surfaces) or ["none"], {"units": "1"})
+    coords["direction"] = ("direction", ["decreasing", "increasing"], {"units": "1",
+                                                                      "long_name": "sign of dg/dt at the crossing"})
+    coords["attractor"] = ("attractor", np.arange(spec.analysis["max_attractors"]), {"units": "1"})
+    ds = xr.Dataset(coords=coords)
+    ds["ic_state"] = (("ic", "state"), np.asarray(spec.initial["states"], dtype=float),
+                      {"units": ",".join(m.state_units), "long_name": "initial states (follow: starting states)"})
+    for k, v in spec.params.items():
+        ds.attrs[f"param_{k}"] = v
+    return ds
+
+
+def _variables(plan: SweepPlan) -> dict:
+    m, md, pdims = plan.model, plan.member_dims, plan.point_dims
+    su = ",".join(m.state_units)
+    v = {
+        "strobe": (md + ("sample", "state"), "f8", np.nan, {"units": su, "long_name": "stroboscopic Poincare samples"}),
+        "crossings": (md + ("sample", "surface", "direction"), "i2", -1,
+                      {"units": "count per period", "long_name": "switching-surface crossings"}),
+        "xmin": (md, "f8", np.nan, {"units": m.state_units[m.display_state], "long_name": f"min {m.state_names[m.display_state]}"}),
+        "xmax": (md, "f8", np.nan, {"units": m.state_units[m.display_state], "long_name": f"max {m.state_names[m.display_state]}"}),
+        "flag": (md, "i1", -1, {"units": "1", "long_name": "0 ok, 1 diverged, 2 non-finite, 3 event overflow"}),
+        "period": (md, "i4", -1, {"units": "forcing periods", "long_name": "detected period (0: none)"}),
+        "p": (md, "i4", -2, {"units": "1", "long_name": "n-p-q: p"}),
+        "q": (md, "i4", -2, {"units": "1", "long_name": "n-p-q: q"}),
+        "motion": (md, "i1", -2, {"units": "1", "long_name": "motion class", "codes": json.dumps(MOTION_CODES)}),
+        "attractor_id": (md, "i2", -2, {"units": "1", "long_name": "index into the point's attractor table (-1 none)"}),
+        "x0": (md + ("state",), "f8", np.nan, {"units": su, "long_name": "initial state"}),
+        "x_final": (md + ("state",), "f8", np.nan, {"units": su, "long_name": "final state"}),
+        "side_final": (md + ("surface",), "f8", np.nan, {"units": "1", "long_name": "final side flags"}),
+        "att_n": (pdims + ("attractor",), "i4", -1, {"units": "forcing periods", "long_name": "attractor period"}),
+        "att_p": (pdims + ("attractor",), "i4", -2, {"units": "1", "long_name": "attractor n-p-q: p"}),
+        "att_q": (pdims + ("attractor",), "i4", -2, {"units": "1", "long_name": "attractor n-p-q: q"}),
+        "att_motion": (pdims + ("attractor",), "i1", -2, {"units": "1", "long_name": "attractor motion class"}),
+        "att_count": (pdims + ("attractor",), "i4", -1, {"units": "members", "long_name": "basin count"}),
+        "att_state": (pdims + ("attractor", "state"), "f8", np.nan, {"units": su, "long_name": "attractor section point"}),
+        "att_overflow": (pdims, "i4", -1, {"units": "members", "long_name": "members whose attractor did not fit"}),
+    }
+    if plan.spec.scheme.tangent:
+        v["lle"] = (md, "f8", np.nan, {"units": "1/tau", "long_name": "largest Lyapunov exponent"})
+    return v
+
+
+def run_chunk(plan: SweepPlan, i: int, carry: tuple | None = None) -> dict:
+    """Integrate and analyse chunk ``i``; returns arrays shaped for its region.
+
+    carry: (x, side) of shape (nic, n_state) / (nic, n_surfaces), the final
+    states of the neighbouring point in follow mode (None: the spec's start).
+    """
+    from .kernels.ensemble import run_ensemble
+
+    spec, m = plan.spec, plan.model
+    s, a, b = plan.chunks[i]
+    nic = spec.n_ic
+    ics = np.asarray(spec.initial["states"], dtype=float)
+    axes = spec.axis_names
+    ax_vals = [spec.axes[k][a:b] if j == 0 else spec.axes[k] for j, k in enumerate(axes)]
+    pshape = tuple(len(v) for v in ax_vals)
+    mesh = np.meshgrid(*ax_vals, indexing="ij") if axes else []
+    vals = dict(spec.params)
+    for k, g in zip(axes, mesh):
+        vals[k] = g
+    P = m.pack(vals, pshape).reshape(-1, m.n_params)
+    npts = P.shape[0]
+    if not spec.follow:
+        x0 = np.tile(ics, (npts, 1))
+        res = run_ensemble(m, P, x0, spec.scheme, point_index=np.repeat(np.arange(npts, dtype=np.int32), nic))
+        res["x0"] = x0
+        shape = pshape + (nic,)
+    else:
+        direction = spec.initial["directions"][s]
+        order = range(npts) if direction == "up" else range(npts - 1, -1, -1)
+        parts = [None] * npts
+        x, side = (ics, None) if carry is None else carry
+        for j in order:
+            r = run_ensemble(m, P[j:j + 1], x, spec.scheme, point_index=np.zeros(nic, np.int32), side0=side)
+            r["x0"] = x
+            parts[j] = r
+            ok = r["flag"] == 0
+            # a diverged member restarts the next point from its own start
+            x = np.where(ok[:, None], r["x_final"], ics)
+            side = np.where(ok[:, None], r["side_final"], m.initial_side(tuple(ics.T), [P[j, k] for k in range(m.n_params)]).T)
+        res = {k: np.stack([p[k] for p in parts]) for k in parts[0]}
+        shape = (1,) + pshape + (nic,)
+    res = {k: v.reshape(shape + v.shape[(1 if not spec.follow else 2):]) if v.ndim >= 1 else v for k, v in res.items()}
+    return _analyse(plan, res, shape)
+
+
+def _analyse(plan, res, shape):
+    spec, m = plan.spec, plan.model
+    an = spec.analysis
+    period = detect_period(res["strobe"], an["period_tol"], an["max_period"])
+    lle = res.get("lle")
+    motion = classify(period, res["flag"], lle, an["lle_tol"])
+    p, q = npq_counts(res["crossings"], period, m.npq_surfaces)
+    pts = int(np.prod(shape[:-1]))
+    nic = shape[-1]
+    M, ns = spec.scheme.record, m.n_state
+    mem, tab, overflow = find_attractors(res["strobe"].reshape(pts, nic, M, ns), period.reshape(pts, nic),
+                                         motion.reshape(pts, nic), p.reshape(pts, nic), q.reshape(pts, nic),
+                                         an["max_attractors"], tol=max(1e3 * an["period_tol"], 1e-6))
+    K = an["max_attractors"]
+    pshape = shape[:-1]
+    cross = res["crossings"]
+    if m.n_surfaces == 0:
+        cross = np.zeros(cross.shape[:-2] + (1, 2), np.int16)
+    out = dict(strobe=res["strobe"], crossings=cross, xmin=res["xmin"], xmax=res["xmax"], flag=res["flag"],
+               period=period, p=p, q=q, motion=motion, attractor_id=mem.reshape(shape), x0=res["x0"],
+               x_final=res["x_final"], side_final=res["side_final"] if m.n_surfaces else
+               np.zeros(shape + (1,)),
+               att_n=tab["n"].reshape(pshape + (K,)), att_p=tab["p"].reshape(pshape + (K,)),
+               att_q=tab["q"].reshape(pshape + (K,)), att_motion=tab["motion"].reshape(pshape + (K,)),
+               att_count=tab["count"].reshape(pshape + (K,)), att_state=tab["state"].reshape(pshape + (K, ns)),
+               att_overflow=overflow.reshape(pshape))
+    if lle is not None:
+        out["lle"] = lle
+    return out
+
+
+def _carry_from_archive(arc: Archive, plan: SweepPlan, i: int):
+    """Final states at the edge point of the predecessor chunk (follow mode)."""
+    j = plan.predecessor(i)
+    if j is None:
+        return None
+    s, a, b = plan.chunks[j]
+    d = plan.spec.initial["directions"][s]
+    edge = b - 1 if d == "up" else a
+    x = np.asarray(arc.group["x_final"][s, edge])
+    side = np.asarray(arc.group["side_final"][s, edge])
+    return x, side[:, : plan.model.n_surfaces]
+
+
+def _edge_carry(res, plan, i):
+    s, a, b = plan.chunks[i]
+    d = plan.spec.initial["directions"][s]
+    k = -1 if d == "up" else 0
+    return res["x_final"][0, k], res["side_final"][0, k][:, : plan.model.n_surfaces]
+
+
+def create_archive(plan: SweepPlan, path) -> Archive:
+    spec = plan.spec
+    m = plan.model
+    units = {k: m.param(k).unit for k in spec.axes}
+    attrs = dict(provenance(spec.text), title=f"gearti sweep {spec.name}", model=m.name, model_source=m.source,
+                 spec_hash=spec.hash, description=spec.description, axes=json.dumps(spec.axis_names),
+                 units=json.dumps(units), scheme=json.dumps(spec.scheme.to_dict()),
+                 analysis=json.dumps(spec.analysis), initial_mode=spec.initial["mode"])
+    chunks = {d: 1 for d in plan.point_dims}
+    if spec.axes:
+        chunks[spec.axis_names[0]] = plan.chunk_len
+        for k in spec.axis_names[1:]:
+            chunks[k] = len(spec.axes[k])
+    return Archive.create(path, _coords(plan), _variables(plan), len(plan.chunks), attrs, chunks)
+
+
+def open_or_create(plan: SweepPlan, path) -> Archive:
+    if path is not None and Archive.exists(path):
+        arc = Archive.open(path)
+        h = arc.attrs.get("spec_hash")
+        if h != plan.spec.hash:
+            raise ArchiveMismatchError(
+                f"archive {path} was made from a different spec (hash {h}, this spec {plan.spec.hash}); "
+                "choose another output path or delete it")
+        return arc
+    if path is None:
+        import zarr
+
+        path = zarr.storage.MemoryStore()
+    return create_archive(plan, path)
+
+
+def run_sweep(spec: Spec, archive=None, progress: bool = True, stop_after: int | None = None) -> xr.Dataset | None:
+    """Run (or resume) a sweep in-process and return its Dataset.
+
+    archive: output path (a directory store); None keeps it in memory.
+    stop_after: test hook, stop after this many chunks of this call (the
+    archive is then left incomplete, as after an interruption); returns None.
+    """
+    plan = plan_sweep(spec)
+    arc = open_or_create(plan, archive)
+    done = arc.done()
+    todo = [i for i in plan.order() if not done[i]]
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=plan.n_members, unit="member", unit_scale=True, desc=f"gearti {spec.name}",
+                   initial=sum(plan.members_in(i) for i in range(len(plan.chunks)) if done[i]), smoothing=0.1)
+    carry = {}
+    ran = 0
+    try:
+        for i in todo:
+            if stop_after is not None and ran >= stop_after:
+                return None
+            c = None
+            if spec.follow:
+                j = plan.predecessor(i)
+                c = carry.get(j) if j in carry else _carry_from_archive(arc, plan, i)
+            res = run_chunk(plan, i, c)
+            if spec.follow:
+                carry[i] = _edge_carry(res, plan, i)
+            arc.write_chunk(i, plan.region(i), res)
+            arc.mark_progress()
+            ran += 1
+            if bar is not None:
+                bar.update(plan.members_in(i))
+    finally:
+        if bar is not None:
+            bar.close()
+    arc.finalize()
+    return open_archive(arc.path if not isinstance(arc.path, (str, Path)) else arc.path)
