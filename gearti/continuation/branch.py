@@ -37,8 +37,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .flow import as_packed, section_side
-from .shooting import Orbit, ShootingError, npq_label, orbit_from_flow, shoot
+from .flow import section_side
+from .shooting import Orbit, npq_label, orbit_from_flow
 
 __all__ = ["Branch", "SpecialPoint", "continue_orbit", "resume", "pd_branch", "ContinuationError"]
 
@@ -284,7 +284,7 @@ def _label(model, cross, n, M):
     return npq_label(model, cross, n, bool(np.max(np.abs(np.linalg.eigvals(M))) < 1.0))
 
 
-def _locate(prob, ua, ub, ea, eb, kind, tol, branch, seg, sa):
+def _locate(prob, ua, ub, ea, eb, kind, tol, seg, sa):
     """Locate a special point of ``kind`` on the secant from ua to ub."""
     d = ub - ua
     L = float(np.linalg.norm(d))
@@ -475,13 +475,13 @@ def continue_orbit(flow, orbit: Orbit, param: str, bounds, ds: float = 0.01, ds_
             ta, tb = _tests(e["M"]), _tests(en["M"])
             for kind in ("SN", "PD", "NS"):
                 if kind in detect and np.isfinite(ta[kind]) and np.isfinite(tb[kind]) and ta[kind] * tb[kind] < 0:
-                    sp = _locate(prob, u, un, e, en, kind, locate_tol, br, seg, s_tot)
+                    sp = _locate(prob, u, un, e, en, kind, locate_tol, seg, s_tot)
                     if sp is not None:
                         found.append(sp)
                     else:
                         br.unlocated.append((kind, seg))
             if "GR" in detect and not np.array_equal(np.asarray(e["cross"]), np.asarray(en["cross"])):
-                sp = _locate(prob, u, un, e, en, "GR", locate_tol, br, seg, s_tot)
+                sp = _locate(prob, u, un, e, en, "GR", locate_tol, seg, s_tot)
                 if sp is not None:
                     found.append(sp)
                 else:

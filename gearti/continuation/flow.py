@@ -49,7 +49,6 @@ batch as the base point.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Mapping, Protocol, runtime_checkable
 

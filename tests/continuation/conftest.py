@@ -8,7 +8,6 @@ steps per period (the 1e-9 multiplier acceptance test needs this).
 import math
 import os
 
-import numpy as np
 import pytest
 
 from gearti.continuation import ScipyFlow, TaichiFlow, continue_orbit, shoot

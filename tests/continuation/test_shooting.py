@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from gearti.continuation import ShootingError, TaichiFlow, section_side, shoot
+from gearti.continuation import ShootingError, section_side, shoot
 from gearti.continuation.shooting import minimal_period
 
 from .conftest import D, E, FM, XI

@@ -4,7 +4,6 @@ parameters and multipliers."""
 import math
 
 import numpy as np
-import pytest
 
 from gearti.continuation import FlowResult, continue_orbit, pd_branch, shoot
 from gearti.models.base import Param
