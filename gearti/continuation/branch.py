@@ -284,8 +284,10 @@ def _label(model, cross, n, M):
     return npq_label(model, cross, n, bool(np.max(np.abs(np.linalg.eigvals(M))) < 1.0))
 
 
-def _locate(prob, ua, ub, ea, eb, kind, tol, seg, sa):
-    """Locate a special point of ``kind`` on the secant from ua to ub."""
+def _locate(prob, ua, ub, ea, eb, kind, tol, seg, s0, s1):
+    """Locate a special point of ``kind`` on the secant from ua to ub (branch
+    arclength s0 to s1). The right end of the final bracket is kept on the
+    result as ``_right = (u, e, s)``."""
     d = ub - ua
     L = float(np.linalg.norm(d))
     t = d / L
@@ -391,11 +393,14 @@ def _locate(prob, ua, ub, ea, eb, kind, tol, seg, sa):
             test = float(gz[surface])
         except Exception:  # noqa: BLE001 - the location stands without the diagnostic
             test = math.nan
-    return SpecialPoint(kind=kind, param=float(u[-1]), x0=np.array(u[:-1]), multipliers=mu, lam=lam,
-                        lam_max=_lam_of(mu[0]), segment=seg, s=float(sa + sig * L),
-                        s_bracket=(float(sa + a * L), float(sa + b * L)), param_bracket=(lam_lo, lam_hi),
-                        test=float(test), label_before=lab_a, label_after=lab_b, surface=surface, iterations=its,
-                        strobe=np.array(e["strobe"]))
+    ds_ = s1 - s0
+    sp = SpecialPoint(kind=kind, param=float(u[-1]), x0=np.array(u[:-1]), multipliers=mu, lam=lam,
+                      lam_max=_lam_of(mu[0]), segment=seg, s=float(s0 + sig * ds_),
+                      s_bracket=(float(s0 + a * ds_), float(s0 + b * ds_)), param_bracket=(lam_lo, lam_hi),
+                      test=float(test), label_before=lab_a, label_after=lab_b, surface=surface, iterations=its,
+                      strobe=np.array(e["strobe"]))
+    sp._right = (rb[0], rb[1], float(s0 + b * ds_))
+    return sp
 
 
 def continue_orbit(flow, orbit: Orbit, param: str, bounds, ds: float = 0.01, ds_min: float = 1e-6,
@@ -475,17 +480,23 @@ def continue_orbit(flow, orbit: Orbit, param: str, bounds, ds: float = 0.01, ds_
             ta, tb = _tests(e["M"]), _tests(en["M"])
             for kind in ("SN", "PD", "NS"):
                 if kind in detect and np.isfinite(ta[kind]) and np.isfinite(tb[kind]) and ta[kind] * tb[kind] < 0:
-                    sp = _locate(prob, u, un, e, en, kind, locate_tol, seg, s_tot)
+                    sp = _locate(prob, u, un, e, en, kind, locate_tol, seg, s_tot, s_new)
                     if sp is not None:
                         found.append(sp)
                     else:
                         br.unlocated.append((kind, seg))
-            if "GR" in detect and not np.array_equal(np.asarray(e["cross"]), np.asarray(en["cross"])):
-                sp = _locate(prob, u, un, e, en, "GR", locate_tol, seg, s_tot)
-                if sp is not None:
-                    found.append(sp)
-                else:
+            # GR: the counts change; after each located grazing, look on from
+            # the right end of its bracket (several grazings in one step)
+            ua, ea, sa = u, e, s_tot
+            for _ in range(8):
+                if "GR" not in detect or np.array_equal(np.asarray(ea["cross"]), np.asarray(en["cross"])):
+                    break
+                sp = _locate(prob, ua, un, ea, en, "GR", locate_tol, seg, sa, s_new)
+                if sp is None:
                     br.unlocated.append(("GR", seg))
+                    break
+                found.append(sp)
+                ua, ea, sa = sp._right
         found.sort(key=lambda p: p.s)
         br.special.extend(found)
         add(un, en, tn, s_new)
