@@ -95,7 +95,7 @@ def bench(a):
     base = {"D": 0.2, "Fm": 0.1, "E": 0.2, "xi": 0.05, "kappa": a.kappa}
     o = shoot(flow, [0.3, 0.0], {**base, "w": a.wmin}, extrema=False)  # loads the kernel
     t0 = time.perf_counter()
-    br = continue_orbit(flow, o, "w", (a.wmin, a.wmax), ds=0.004, ds_max=0.004, max_points=a.max_points)
+    br = continue_orbit(flow, o, "w", (a.wmin, a.wmax), ds=0.006, ds_max=0.006, max_points=a.max_points)
     t1 = time.perf_counter()
     mu = br.multipliers
     print(f"Taichi flow ({a.steps} steps/period): {len(br)} points, w {min(br.lam):.3f}..{max(br.lam):.3f}, "
