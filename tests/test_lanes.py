@@ -1,0 +1,49 @@
+"""The lane-grouped kernel reproduces the one-member-per-thread kernel."""
+import numpy as np
+import pytest
+
+from gearti.integrate import Scheme
+from gearti.models import get_model
+
+pytest.importorskip("taichi")
+
+
+def test_group_members_pads_within_a_point():
+    from gearti.kernels.lanes import group_members
+
+    pi = np.array([2, 0, 2, 2, 0, 1, 2, 2])
+    gpt, gmem, gact = group_members(pi, 4)
+    assert gpt.tolist() == [0, 1, 2, 2]
+    for g, q in enumerate(gpt):
+        assert np.all(pi[gmem[g]] == q)  # padding repeats a member of the same point
+    active = gmem[gact.astype(bool)]
+    assert sorted(active.tolist()) == list(range(len(pi)))  # each member exactly once
+
+
+@pytest.mark.slow
+def test_lanes_match_run_ensemble_with_crossings():
+    from gearti.kernels.ensemble import run_ensemble
+    from gearti.kernels.lanes import run_ensemble_lanes
+
+    m = get_model("spur000")
+    rng = np.random.default_rng(1)
+    # w with and without contact loss (and back-side impacts), 7 members a
+    # point so that the groups of 4 lanes are padded
+    w = np.array([0.5, 0.8, 1.5, 0.3, 1.1])
+    P = m.pack(dict(w=w, kc1=0.1, D=0.2, Fm=0.1, E=0.2, xi=0.05))
+    pi = np.repeat(np.arange(len(w)), 7)
+    rng.shuffle(pi)
+    x0 = rng.uniform(-1, 1, (len(pi), 2))
+    s = Scheme(steps_per_period=64, transient=5, record=6)
+    a = run_ensemble(m, P, x0, s, point_index=pi)
+    b = run_ensemble_lanes(m, P, x0, s, point_index=pi, lanes=4, diagnostics=True)
+    assert b["lane_steps_located"] > 0
+    assert a["crossings"].sum() > 50
+    assert set(a) <= set(b)
+    for k in a:
+        assert np.shape(a[k]) == np.shape(b[k]), k
+    np.testing.assert_array_equal(a["flag"], b["flag"])
+    np.testing.assert_array_equal(a["crossings"], b["crossings"])
+    np.testing.assert_array_equal(a["side_final"], b["side_final"])
+    for k in ("strobe", "xmin", "xmax", "x_final"):
+        np.testing.assert_allclose(b[k], a[k], rtol=0, atol=1e-10, err_msg=k)
