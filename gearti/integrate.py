@@ -168,13 +168,39 @@ class _Member:
             Yn[:, j] = y + h / 6.0 * (l1 + 2 * l2 + 2 * l3 + l4)
         return xn, Yn
 
+    def side_of(self, x):
+        return np.array([1.0 if float(self.m.surface(np_ops, k, x, self.p)) >= 0 else -1.0
+                         for k in range(self.m.n_surfaces)])
+
+    def advance_plain(self, x, Y, side, t, H, counts):
+        """RK4 straight through the kinks: each stage takes its side from the
+        sign of g at the stage state (scheme.locate = False baseline)."""
+        f = self.f
+        k1 = f(x, t, self.side_of(x))
+        x2 = x + 0.5 * H * k1
+        k2 = f(x2, t + 0.5 * H, self.side_of(x2))
+        x3 = x + 0.5 * H * k2
+        k3 = f(x3, t + 0.5 * H, self.side_of(x3))
+        x4 = x + H * k3
+        k4 = f(x4, t + H, self.side_of(x4))
+        xn = x + H / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        if Y is not None:
+            _, Y = self.rk4(x, Y, t, H, self.side_of(x))
+        sn = self.side_of(xn)
+        for k in range(self.m.n_surfaces):
+            if sn[k] != side[k]:
+                counts[k, 0 if sn[k] < 0 else 1] += 1
+        return xn, Y, sn, FLAG_OK
+
     def advance(self, x, Y, side, t, H, counts):
         """Integrate over one grid step [t, t+H] with crossing location."""
         m, p = self.m, self.p
+        if not self.s.locate and m.n_surfaces:
+            return self.advance_plain(x, Y, side, t, H, counts)
         rem, tc = H, t
         for _ in range(self.s.max_events + 1):
             x1, Y1 = self.rk4(x, Y, tc, rem, side)
-            if not self.s.locate or m.n_surfaces == 0:
+            if m.n_surfaces == 0:
                 return x1, Y1, side, FLAG_OK
             f0 = self.f(x, tc, side)
             f1 = self.f(x1, tc + rem, side)
@@ -295,13 +321,15 @@ def reference_run(model, params, x0, scheme: Scheme, side0=None):
 # scipy reference flow (adaptive, events at every surface)
 # --------------------------------------------------------------------------
 def scipy_flow(model, params, x0, t_span, side0=None, rtol=1e-12, atol=1e-13,
-               t_eval=None, method="DOP853", max_events=100000):
+               t_eval=None, method="DOP853", max_events=100000, max_step=np.inf):
     """Integrate with ``scipy.integrate.solve_ivp``, stopping at each surface
     crossing (terminal events), applying ``on_cross`` and restarting.
 
     Returns ``(t, x, side, crossings)`` where ``x`` holds the state at
     ``t_eval`` (or the final state if ``t_eval`` is None) and ``crossings``
-    is a list of ``(t, k, direction)``.
+    is a list of ``(t, k, direction)``. solve_ivp sees a sign change of g
+    only between its steps, so an excursion shorter than a step is missed
+    unless ``max_step`` is set below its duration.
     """
     from scipy.integrate import solve_ivp
 
@@ -330,7 +358,7 @@ def scipy_flow(model, params, x0, t_span, side0=None, rtol=1e-12, atol=1e-13,
             events.append(ev)
         te = None if t_eval is None else t_eval[(t_eval >= t) & (t_eval <= t1)]
         sol = solve_ivp(fun, (t, t1), x, method=method, rtol=rtol, atol=atol, events=events or None,
-                        t_eval=te, dense_output=False)
+                        t_eval=te, dense_output=False, max_step=max_step)
         if not sol.success:
             raise RuntimeError(f"scipy reference flow failed at t={t}: {sol.message}")
         hit = None

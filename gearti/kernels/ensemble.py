@@ -153,6 +153,31 @@ def _build(model, N, M, ntr, ntan, locate, max_events, diverge_at):
         return model.surface_rate(ops, k, [x[_i] for _i in ti.static(range(ns))], [f[_i] for _i in ti.static(range(ns))], [p[_i] for _i in ti.static(range(npar))])
 
     @ti.func
+    def side_of(x, p):
+        sd = ti.Vector([0.0 for _k in ti.static(range(max(nsf, 1)))], dt=ti.f64)
+        for k in ti.static(range(nsf)):
+            sd[k] = 1.0 if gk(k, x, p) >= 0.0 else -1.0
+        return sd
+
+    @ti.func
+    def rk4_plain(x, Y, c0, ch, c1, p, h):
+        """RK4 with the side of every stage taken from the sign of g at the
+        stage state: integration straight through the kinks (baseline for
+        the convergence-order comparison, scheme.locate = False)."""
+        k1 = frhs(x, c0, side_of(x, p), p)
+        x2 = x + 0.5 * h * k1
+        k2 = frhs(x2, ch, side_of(x2, p), p)
+        x3 = x + 0.5 * h * k2
+        k3 = frhs(x3, ch, side_of(x3, p), p)
+        x4 = x + h * k3
+        k4 = frhs(x4, c1, side_of(x4, p), p)
+        xn = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        Yn = Y
+        if ti.static(ntan > 0):
+            Yn = tangent_step(x, x2, x3, x4, Y, c0, ch, c1, side_of(x, p), p, h)
+        return xn, Yn
+
+    @ti.func
     def rk4_direct(x, Y, t, h, side, p):
         c0 = terms_at(t, p)
         ch = terms_at(t + 0.5 * h, p)
@@ -264,7 +289,21 @@ def _build(model, N, M, ntr, ntan, locate, max_events, diverge_at):
                             c0 = ti.Vector([tab[q, 2 * j, i] for i in ti.static(range(nt))], dt=ti.f64)
                             ch = ti.Vector([tab[q, 2 * j + 1, i] for i in ti.static(range(nt))], dt=ti.f64)
                             c1 = ti.Vector([tab[q, 2 * j + 2, i] for i in ti.static(range(nt))], dt=ti.f64)
-                            x1, Y1 = rk4(x, k1, Y, c0, ch, c1, side, p, h)
+                            x1 = x
+                            Y1 = Y
+                            if ti.static(locate or nsf == 0):
+                                x1, Y1 = rk4(x, k1, Y, c0, ch, c1, side, p, h)
+                            else:
+                                x1, Y1 = rk4_plain(x, Y, c0, ch, c1, p, h)
+                                sn = side_of(x1, p)
+                                for k in ti.static(range(nsf)):
+                                    if sn[k] != side[k]:
+                                        if rec >= 0:
+                                            if sn[k] < 0:
+                                                cross[mbr, rec, k, 0] += 1
+                                            else:
+                                                cross[mbr, rec, k, 1] += 1
+                                        side[k] = sn[k]
                             f1 = frhs(x1, c1, side, p)
                             need = 0
                             if ti.static(locate and nsf > 0):
