@@ -52,6 +52,7 @@ def mesh_cycle(n=60, N=1000):
 
 
 def main():
+    load0 = os.getloadavg()[0]
     solve_ehl(5e5, 0.015, 1.0, 2.2e11, 0.06, 22.6e-9, N=300)      # warm-up (imports, kernels)
     rows = [table1(1000), table1(2000, repeats=3)]
     mc = mesh_cycle()
@@ -64,11 +65,12 @@ def main():
     out = {"table1": rows, "mesh_cycle": mc,
            "env": {"python": platform.python_version(), "machine": platform.machine(), "cpus": os.cpu_count(),
                    "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS"),
+                   "loadavg_1min_start": load0, "loadavg_1min_end": os.getloadavg()[0],
                    "time_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}}
     path = Path(__file__).resolve().parent / "results" / "ehl.json"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(out, indent=2))
-    print(f"wrote {path}")
+    print(f"wrote {path} (1-min load average {load0:.2f} -> {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs)")
 
 
 if __name__ == "__main__":
