@@ -1,0 +1,117 @@
+"""One conformance test over every registered model (the model contract of
+gearti.models.base): declarations, defaults in range, periodic terms,
+surface rates and tangent maps against finite differences, Taichi == numpy."""
+import math
+
+import numpy as np
+import pytest
+
+from gearti.integrate import Scheme, reference_run
+from gearti.kernels.ensemble import run_ensemble, tabulate_terms
+from gearti.models import get_model, list_models
+from gearti.ops import np_ops
+
+MODELS = list_models()
+
+
+def _sample_state(m, rng):
+    return rng.uniform(-1.0, 1.0, m.n_state)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_declarations(name):
+    m = get_model(name)
+    assert m.name == name and m.title and m.source
+    assert len(m.state_names) == len(m.state_units) == m.n_state > 0
+    assert len({p.name for p in m.params}) == m.n_params
+    for p in m.params:
+        p.check(p.default)  # defaults inside their own ranges
+        assert p.unit
+    for a, target in m.aliases.items():
+        assert target in m.ix
+    for k, d in m.npq_surfaces:
+        assert 0 <= k < m.n_surfaces and d in (-1, 1)
+    T = m.period(m.defaults())
+    assert T > 0 and math.isfinite(T)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_terms_periodic_and_tabulated(name):
+    m = get_model(name)
+    pd = m.defaults()
+    P = m.pack(pd)[None]
+    T = m.period(pd)
+    plist = [P[:, i] for i in range(m.n_params)]
+    t = np.linspace(0, T, 7)
+    a = np.array(m.terms(np_ops, t, plist), dtype=float)
+    b = np.array(m.terms(np_ops, t + T, plist), dtype=float)
+    np.testing.assert_allclose(a, b, atol=1e-9)
+    tab, H = tabulate_terms(m, P, 16)
+    direct = np.array(m.terms(np_ops, np.arange(33) * 0.5 * H[0], plist), dtype=float)
+    np.testing.assert_allclose(tab[0].T, np.broadcast_to(direct, tab[0].T.shape), atol=1e-14)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_jvp_and_surface_rate_match_finite_differences(name):
+    m = get_model(name)
+    rng = np.random.default_rng(1)
+    P = m.pack(m.defaults())
+    plist = list(P)
+    c = m.terms(np_ops, 0.37, plist)
+    for trial in range(5):
+        x = _sample_state(m, rng)
+        side = m.initial_side(x, plist).reshape(-1)
+        dx = rng.normal(size=m.n_state)
+        eps = 1e-7
+        f = lambda y: np.array(m.rhs(np_ops, y, c, side, plist), dtype=float)
+        fd = (f(x + eps * dx) - f(x - eps * dx)) / (2 * eps)
+        jv = np.array(m.jvp(np_ops, x, dx, c, side, plist), dtype=float)
+        np.testing.assert_allclose(jv, fd, rtol=1e-6, atol=1e-6)
+        for k in range(m.n_surfaces):
+            fx = f(x)
+            g = lambda y: float(m.surface(np_ops, k, y, plist))
+            rate_fd = (g(x + eps * fx) - g(x - eps * fx)) / (2 * eps)
+            assert abs(float(m.surface_rate(np_ops, k, x, fx, plist)) - rate_fd) < 1e-6
+            grad = np.array(m.surface_grad(k, x, plist), dtype=float)
+            gfd = np.array([(g(x + eps * e) - g(x - eps * e)) / (2 * eps) for e in np.eye(m.n_state)])
+            np.testing.assert_allclose(grad, gfd, atol=1e-6)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_field_continuous_across_non_impact_surfaces(name):
+    """Where on_cross keeps the state (no impact), the field is continuous
+    across the surface: a switch costs no accuracy beyond the kink."""
+    m = get_model(name)
+    rng = np.random.default_rng(2)
+    plist = list(m.pack(m.defaults()))
+    c = m.terms(np_ops, 0.1, plist)
+    for k in range(m.n_surfaces):
+        x = _sample_state(m, rng)
+        # project x onto surface k along its gradient (surfaces are affine here)
+        for _ in range(20):
+            gr = np.array(m.surface_grad(k, x, plist), dtype=float)
+            x = x - float(m.surface(np_ops, k, x, plist)) * gr / gr.dot(gr)
+        side = m.initial_side(x, plist).reshape(-1)
+        xr, s_new = m.on_cross(np_ops, k, -side[k], tuple(x), plist)
+        if not np.allclose(xr, x):
+            continue  # an impact: the reset, not continuity, is the contract
+        s2 = side.copy()
+        s2[k] = -side[k]
+        f1 = np.array(m.rhs(np_ops, x, c, side, plist), dtype=float)
+        f2 = np.array(m.rhs(np_ops, x, c, s2, plist), dtype=float)
+        np.testing.assert_allclose(f1, f2, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_taichi_path_equals_numpy_path(name):
+    m = get_model(name)
+    rng = np.random.default_rng(3)
+    sch = Scheme(steps_per_period=32, transient=2, record=4, tangent=1)
+    x0 = np.array([_sample_state(m, rng) for _ in range(3)])
+    P = np.repeat(m.pack(m.defaults())[None], 3, axis=0)
+    k = run_ensemble(m, P, x0, sch)
+    for i in range(3):
+        r = reference_run(m, m.defaults(), x0[i], sch)
+        np.testing.assert_allclose(k["strobe"][i], r["strobe"], atol=1e-10)
+        np.testing.assert_array_equal(k["crossings"][i], r["crossings"])
+        assert abs(k["lle"][i] - r["lle"]) < 1e-9
