@@ -26,7 +26,7 @@ __all__ = ["Archive", "open_archive", "IncompleteArchiveError", "ArchiveMismatch
 warnings.filterwarnings("ignore", message=".*not part of the Zarr format 3 specification.*")
 warnings.filterwarnings("ignore", category=UserWarning, module="zarr.*")
 try:  # zarr >= 3 warns about string dtypes in v3 stores
-    from zarr.core.dtype.common import UnstableSpecificationWarning  # type: ignore
+    from zarr.errors import UnstableSpecificationWarning  # type: ignore
 
     warnings.filterwarnings("ignore", category=UnstableSpecificationWarning)
 except Exception:  # pragma: no cover
