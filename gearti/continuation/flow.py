@@ -40,7 +40,11 @@ Two implementations:
     ``Y' = A(t, x) Y``, terminal events at every surface, ``on_cross`` and
     the saltation matrix ``S = R + (f+ - R f-) grad^T / (grad . f-)``
     applied to ``Y`` at each event; non-terminal events at dg_k/dt = 0 give
-    the extrema of g_k for the grazing distance. Slow (pure Python right-hand
+    the extrema of g_k for the grazing distance. solve_ivp only sees sign
+    changes at step ends, so shallow excursions through a surface inside one
+    step (an extremum of g_k on the far side) and a return crossing inside the
+    first step after a restart on the surface (a step end on the far side)
+    are found by root finding on the dense output (:meth:`_missed`). Slow (pure Python right-hand
     side), for tests and spot checks.
 
 Parameter derivatives (continuation) are finite differences of the flow in
@@ -49,6 +53,7 @@ batch as the base point.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Mapping, Protocol, runtime_checkable
 
@@ -368,6 +373,7 @@ class ScipyFlow(_FlowBase):
         strobe = np.zeros((n_periods, ns))
         ext = [[] for _ in range(nsf)]
         nev = 0
+        k_last = -1
         for per in range(n_periods):
             t, t1 = per * T, (per + 1) * T
             while True:
@@ -385,12 +391,22 @@ class ScipyFlow(_FlowBase):
 
                 events = []
                 for k in range(nsf):
-                    def ev(tt, yy, k=k):
-                        return float(m.surface(np_ops, k, tuple(yy[:ns]), p))
+                    # right after a restart on surface k its g is ~0 with either
+                    # sign: held on the current side for a moment so that the
+                    # restart itself does not trigger the event
+                    t_mask = t + 1e-10 * T if k == k_last else -math.inf
+
+                    def ev(tt, yy, k=k, sd=sd, t_mask=t_mask):
+                        gv = float(m.surface(np_ops, k, tuple(yy[:ns]), p))
+                        if tt < t_mask:
+                            return sd[k] * max(abs(gv), 1e-300)
+                        return gv
                     ev.terminal = True
                     ev.direction = -sd[k]
                     events.append(ev)
-                if extrema:
+                # extrema of every g_k (always: they also reveal an excursion
+                # through a surface that starts and ends inside one solver step)
+                if True:
                     for k in range(nsf):
                         def er(tt, yy, k=k, sd=sd):
                             xx = tuple(yy[:ns])
@@ -400,7 +416,7 @@ class ScipyFlow(_FlowBase):
                         er.direction = 0
                         events.append(er)
                 sol = solve_ivp(fun, (t, t1), y, method=self.method, rtol=self.rtol, atol=self.atol,
-                                events=events or None)
+                                events=events or None, dense_output=bool(nsf))
                 if sol.status == -1:
                     raise RuntimeError(f"scipy flow failed at t={t}: {sol.message}")
                 hit = None
@@ -408,6 +424,15 @@ class ScipyFlow(_FlowBase):
                     for j, tt in enumerate(sol.t_events[k]):
                         if tt > t and (hit is None or tt < hit[0]):
                             hit = (tt, k, sol.y_events[k][j])
+                # crossings solve_ivp cannot see (it looks for sign changes at
+                # step ends only): an excursion through a surface that begins
+                # and ends inside one step (an extremum of g_k on the far side),
+                # or a return crossing inside the first step after a restart on
+                # the surface (a step end on the far side)
+                for k in range(nsf):
+                    tm = self._missed(m, p, sol, k, side[k], t, hit[0] if hit else t1, ns, nsf)
+                    if tm is not None and (hit is None or tm < hit[0]):
+                        hit = (tm, k, sol.sol(tm))
                 if extrema:
                     tend = hit[0] if hit else t1
                     for k in range(nsf):
@@ -415,6 +440,8 @@ class ScipyFlow(_FlowBase):
                             if tt <= tend:
                                 ext[k].append((tt / T, float(m.surface(np_ops, k, tuple(yy[:ns]), p))))
                 if hit is None:
+                    if sol.status == 1:  # stopped by an event we did not accept
+                        raise RuntimeError(f"scipy flow: unresolved event at t={sol.t[-1]}")
                     y = sol.y[:, -1]
                     break
                 tt, k, ys = hit
@@ -433,6 +460,7 @@ class ScipyFlow(_FlowBase):
                 y = np.concatenate([xn, (Sm @ Y).ravel()])
                 cross[per, k, 0 if direction < 0 else 1] += 1
                 t = tt
+                k_last = k
                 nev += 1
                 if nev > self.max_events:
                     raise RuntimeError("scipy flow: too many events")
@@ -445,6 +473,37 @@ class ScipyFlow(_FlowBase):
                 if len(exts[k]):
                     graze[k] = exts[k][np.argmin(np.abs(exts[k][:, 1])), 1]
         return y[:ns], side, y[ns:].reshape(ns, ns), cross, graze, strobe, exts
+
+    @staticmethod
+    def _missed(m, p, sol, k, sk, t, tend, ns, nsf):
+        """Earliest crossing of surface k in (t, tend) with no sign change of
+        g_k at the solver's step ends, by root finding on the dense output;
+        None if there is none."""
+        from scipy.optimize import brentq
+
+        def g(tau):
+            return sk * float(m.surface(np_ops, k, tuple(sol.sol(tau)[:ns]), p))
+
+        ok_times = [float(tt) for tt in sol.t if t < tt < tend]
+        far = None
+        for tt, yy in zip(sol.t_events[nsf + k], sol.y_events[nsf + k]):
+            if t < tt < tend and sk * float(m.surface(np_ops, k, tuple(yy[:ns]), p)) < 0:
+                far = float(tt)
+                break
+        for tt in ok_times:
+            if (far is None or tt < far) and g(tt) < 0:
+                far = tt
+                break
+        if far is None:
+            return None
+        # a time before ``far`` on the right side: step ends, extrema, then a sweep
+        cands = [tt for tt in ok_times if tt < far]
+        cands += [float(tt) for tt in sol.t_events[nsf + k] if t < tt < far]
+        cands += [t + (far - t) * q for q in (0.5, 0.25, 0.1, 0.03, 0.01, 1e-3, 1e-4)]
+        left = [tt for tt in sorted(cands, reverse=True) if g(tt) > 0]
+        if not left:
+            return None
+        return brentq(g, left[0], far, xtol=1e-15, rtol=4 * np.finfo(float).eps)
 
     def evolve_batch(self, X0, S0, P, n_periods, extrema=False):
         X0, S0, P = self._check(X0, S0, P)

@@ -158,3 +158,16 @@ def test_grazing_in_other_parameters(tflow, param):
     gr = [sp for sp in br.special if sp.kind == "GR"]
     assert gr and gr[0].label_before == "1-0-0"
     assert abs(gr[0].param - exact) < 1e-8
+
+
+def test_grazing_point_same_with_scipy_flow(tflow, sflow, branch_k02):
+    """The grazing GR1 located with the scipy reference flow (its own event
+    location, variational equations, finite-difference dG/dw) on a short
+    branch equals the Taichi-flow location."""
+    gr_t = [sp for sp in branch_k02.special if sp.kind == "GR"][0]
+    o = shoot(sflow, gr_t.x0, {"w": 0.6329, "kappa": KAPPA_SEED}, tol=1e-11, extrema=False)
+    br = continue_orbit(sflow, o, "w", (0.6329, 0.6341), ds=0.0008, ds_max=0.0008, detect=("GR",))
+    gr = [sp for sp in br.special if sp.kind == "GR"]
+    assert len(gr) == 1 and (gr[0].label_before, gr[0].label_after) == ("1-0-0", "1-1-0")
+    assert abs(gr[0].param - gr_t.param) < 1e-9
+    assert abs(gr[0].test) < 1e-8
