@@ -46,7 +46,7 @@ class Spur000(GearModel):
     params = (
         Param("w", 1.0, "omega_h/omega_n", 0.0, 50.0, "mesh frequency ratio", low_open=True),
         Param("xi", 0.05, "1", 0.0, 1.0, "damping ratio", high_open=True),
-        Param("Fm", 0.1, "b_c*k_av", -10.0, 10.0, "mean load"),
+        Param("Fm", 0.1, "b_c*k_av", -1000.0, 1000.0, "mean load"),
         Param("E", 0.2, "b_c", 0.0, 100.0, "static transmission error amplitude (epsilon)"),
         Param("D", 0.2, "b_c", 0.0, 100.0, "backlash half-width"),
         *_harmonic_params(),
