@@ -36,7 +36,7 @@ def test_coexisting_orbits_kappa0(tflow, sflow, branch_k0):
     assert "U1-1-0" in text and "coexisting" in text
 
 
-def test_dataset_and_table(tflow, branch_k0):
+def test_dataset_and_table(tflow, branch_k0, tmp_path):
     pd = [sp for sp in branch_k0.special if sp.kind == "PD"][0]
     from gearti.continuation import pd_branch
 
@@ -62,9 +62,16 @@ def test_dataset_and_table(tflow, branch_k0):
             assert abs(float(r["lambda_max"]) + 1) < 1e-6
         if r["type"] == "GR":
             assert r["lambda_max"] == "—"
-    # round trip through netCDF-compatible types
-    ds2 = ds.copy()
-    assert ds2.label.dtype.kind == "U"
+    # the archive stores it as a zarr group: round trip
+    import warnings
+
+    import xarray as xr
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ds.to_zarr(tmp_path / "branches.zarr", mode="w")
+        back = xr.open_zarr(tmp_path / "branches.zarr").load()
+    xr.testing.assert_identical(ds, back)
 
 
 def test_branches_from_orbits_seed000_pd2(tflow):
