@@ -43,6 +43,9 @@ def cmd_run(a):
 
 
 def _plot(ds, png, color_by, axis, at):
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only, no display needed
     from .plot import bifurcation_diagram
 
     fig = bifurcation_diagram(ds, axis=axis, at=at, color_by=color_by)

@@ -51,10 +51,6 @@ def npq_labels(ds):
 def bifurcation_diagram(ds, axis=None, at=None, state="X", color_by="sweep", lle=True, ax=None,
                         max_labels=10, s=1.5):
     """Draw the multi-initial bifurcation diagram; returns the Figure."""
-    import matplotlib
-
-    if ax is None:
-        matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
     ds, axis = select_line(ds, axis, at)

@@ -60,7 +60,7 @@ class Archive:
         variables: name -> (dims, dtype, fill, attrs). chunks: dim -> chunk len.
         """
         ds = coords.copy()
-        ds.attrs = dict(attrs, complete=False, chunks_done=0, n_chunks=n_chunks)
+        ds.attrs = dict(coords.attrs, **attrs, complete=False, chunks_done=0, n_chunks=n_chunks)
         ds.to_zarr(_store(path), mode="w", consolidated=False, zarr_format=3)
         g = zarr.open_group(_store(path), mode="a", zarr_format=3)
         sizes = dict(coords.sizes)

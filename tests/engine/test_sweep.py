@@ -192,3 +192,21 @@ def test_spec_text_roundtrip_property(kappa, D, n, lo, span, chunk):
     assert s2.hash == s.hash
     if kappa != 0.25:
         assert parse_spec(text.replace(f"kappa={kappa!r}", "kappa=0.25")).hash != s.hash
+
+
+def test_member_trajectory_returns_to_the_archived_attractor():
+    """The scipy reference flow restarted from an archived final state of a
+    periodic member revisits the kernel's section point (two integrators)."""
+    from gearti.explore import member_trajectory
+
+    ds = run_sweep(parse_spec(SMALL.replace("transient = 40", "transient = 200")
+                              .replace("steps_per_period = 32", "steps_per_period = 256")), None, progress=False)
+    per = ds["period"].values
+    idx = np.argwhere(per == 1)
+    assert len(idx)
+    i, j = idx[0]
+    w = float(ds["w"][i])
+    tr = member_trajectory(ds, {"w": w}, ic=int(j), periods=3)
+    xf = ds["x_final"].isel(w=i, ic=j).values
+    np.testing.assert_allclose(tr["strobe"].values[1], xf, atol=1e-6)
+    np.testing.assert_allclose(tr["strobe"].values[2], xf, atol=1e-6)
