@@ -17,12 +17,18 @@ iteration (one CPU task) integrates a whole group:
   cost cuts that do not change its result beyond rounding: the first trial
   step reuses the fast path's trial step (tabulated terms) instead of
   recomputing it with direct ``terms`` calls; step-end terms come from the
-  table; the Hermite-cubic bracket is bisected 14 times and then polished by
-  safeguarded Newton on the cubic (instead of 40 bisections), and the
+  table; the root of the Hermite cubic in its bracket is found by Newton from
+  the regula-falsi point, safeguarded by bisection (instead of 40
+  bisections; same root to ~1e-15), and the
   Newton refinement on the true RK4 sub-step stops once its update is below
   ``1e-14`` of the step (the remaining fixed iterations of the reference
   would move the crossing by rounding only) and keeps the sub-step it
-  already has instead of recomputing it. ``exact=True`` uses the scalar
+  already has instead of recomputing it; an update below ``1e-11`` of the
+  step (without tangents) is applied to the sub-step end to first order,
+  ``x(s + ds) = x(s) + ds f(x(s))``, instead of one more sub-step (the
+  neglected term is ~``ds (|ds| + (lambda h)^4 / 24)``, at rounding level for
+  the step sizes in use). A lane whose hull test passes in the crossing
+  path skips the cubic search. ``exact=True`` uses the scalar
   crossing path of :mod:`gearti.kernels.ensemble` unchanged instead.
 
 The model-dependent ``ti.func`` pieces (right-hand side, RK4 stage block,
@@ -45,9 +51,9 @@ from . import ensemble as _ens
 __all__ = ["run_ensemble_lanes", "group_members", "DEFAULT_LANES"]
 
 DEFAULT_LANES = 16
-BISECT_COARSE = 14  # bisections of the cubic bracket before Newton polishing
-CUBIC_NEWTON = 3  # safeguarded Newton iterations on the cubic
+ROOT_ITERS = 12  # safeguarded Newton iterations on the Hermite cubic (in its bracket)
 NEWTON_STOP = 1e-14  # true-step Newton stops below this fraction of the step
+NEWTON_EXTRAP = 1e-11  # below this, the last Newton update moves the sub-step end to first order
 
 
 def _closure(fn) -> dict:
@@ -127,21 +133,29 @@ def _build(model, N, M, ntr, ntan, locate, max_events, diverge_at, L, exact):
 
     @ti.func
     def root_in(d0, m0, d1, m1, lo0, hi0):
-        """Root of the cubic in [lo0, hi0] (value >= 0 at lo0, < 0 at hi0)."""
+        """Root of the cubic in [lo0, hi0] (value >= 0 at lo0, < 0 at hi0, no
+        extremum inside): Newton from the regula-falsi point, kept in the
+        shrinking bracket (a bisection where Newton would leave it)."""
         lo, hi = lo0, hi0
-        for _ in range(BISECT_COARSE):
-            mid = 0.5 * (lo + hi)
-            v, _dv = hpoly(d0, m0, d1, m1, mid)
-            neg = v < 0.0
-            hi = ti.select(neg, mid, hi)
-            lo = ti.select(neg, lo, mid)
-        th = 0.5 * (lo + hi)
-        for _ in range(CUBIC_NEWTON):
-            v, dv = hpoly(d0, m0, d1, m1, th)
-            if dv != 0.0:
-                tn = th - v / dv
-                if tn >= lo and tn <= hi:
-                    th = tn
+        vlo, _a = hpoly(d0, m0, d1, m1, lo)
+        vhi, _b = hpoly(d0, m0, d1, m1, hi)
+        th = lo + (hi - lo) * ti.min(ti.max(vlo / (vlo - vhi), 0.0), 1.0)
+        done = 0
+        for _ in range(ROOT_ITERS):
+            if done == 0:
+                v, dv = hpoly(d0, m0, d1, m1, th)
+                if v < 0.0:
+                    hi = th
+                else:
+                    lo = th
+                tn = 0.5 * (lo + hi)
+                if dv != 0.0:
+                    tn = th - v / dv
+                    if not (tn > lo and tn < hi):
+                        tn = 0.5 * (lo + hi)
+                if ti.abs(tn - th) <= 1e-15 or v == 0.0:
+                    done = 1
+                th = tn
         return ti.max(th, THETA_MIN)
 
     @ti.func
@@ -211,7 +225,10 @@ def _build(model, N, M, ntr, ntan, locate, max_events, diverge_at, L, exact):
                     d1 = sk * gk(k, xt, p)
                     m0 = sk * rk(k, xo, fo, p) * rem
                     m1 = sk * rk(k, xt, ft, p) * rem
-                    th = first_negative(d0, m0, d1, m1)
+                    th = 2.0
+                    # Bezier hull all on this side: the cubic has no root (first_negative would say so)
+                    if ti.min(d1, ti.min(d0 + m0 / 3.0, d1 - m1 / 3.0)) < 0.0:
+                        th = first_negative(d0, m0, d1, m1)
                     if th < best:
                         best = th
                         kb = k
@@ -239,9 +256,17 @@ def _build(model, N, M, ntr, ntan, locate, max_events, diverge_at, L, exact):
                             conv = 1
                             if r != 0.0:
                                 sn = s - g / r
-                                if sn > 0.0 and sn <= rem and ti.abs(sn - s) > NEWTON_STOP * rem:
+                                ds = sn - s
+                                if sn > 0.0 and sn <= rem and ti.abs(ds) > NEWTON_STOP * rem:
                                     s = sn
                                     conv = 0
+                                    if ti.static(ntan == 0):
+                                        if ti.abs(ds) <= NEWTON_EXTRAP * rem:
+                                            # another sub-step would land within ~|ds| (|ds| + (lambda h)^4/24)
+                                            # of the first-order update: take that instead
+                                            xs = xs + ds * fs
+                                            cs = terms_at(tc + s, p)
+                                            conv = 1
                     if conv == 0:
                         cs = terms_at(tc + s, p)
                         xs, Ys = rk4(xo, fo, Yo, cst, terms_at(tc + 0.5 * s, p), cs, side, p, s)
