@@ -22,6 +22,9 @@ orthogonal to the secant through the trial point):
 * NS  ``prod_{i<j} (mu_i mu_j - 1)`` when complex multipliers are present at
   both ends (a complex pair through the unit circle), Illinois. For a 1-DOF
   model ``det M = exp(-2 xi nT) < 1`` (Liouville), so NS cannot occur there;
+* BP  an SN test zero on a period-2m branch where the orbit is of period m:
+  the doubled branch meeting its parent at the parent's PD (reported, not a
+  fold);
 * GR  a change of the crossing counts (the n-p-q pattern and the other
   directions): bisection on "same counts as the left end". The counts change
   exactly where an extremum of g_k along the orbit passes through zero (the
@@ -53,7 +56,9 @@ class ContinuationError(RuntimeError):
 class SpecialPoint:
     """A located special point.
 
-    kind: 'SN', 'PD', 'NS' or 'GR'; param: its parameter value; x0 and
+    kind: 'SN', 'PD', 'NS', 'GR' or 'BP' (a multiplier +1 on a period-2m
+    branch where it meets its period-m parent: the parent's PD seen from the
+    doubled branch); param: its parameter value; x0 and
     multipliers there; lam: the critical multiplier (nearest +1 for SN,
     nearest -1 for PD, the largest-modulus complex one for NS, None for GR);
     lam_max: the multiplier of largest modulus; segment: it lies between
@@ -373,6 +378,13 @@ def _locate(prob, ua, ub, ea, eb, kind, tol, seg, s0, s1):
         real = mu[np.abs(mu.imag) < 1e-8]
         lam = _lam_of(real[np.argmin(np.abs(real - 1))]) if real.size else _lam_of(mu[np.argmin(np.abs(mu - 1))])
         test = _tests(e["M"])["SN"]
+        # on a period-2m branch, a multiplier +1 where the orbit is really of
+        # period m is the branch point where the doubled branch meets its
+        # parent (the parent's PD), not a fold
+        if prob.n % 2 == 0:
+            xh = np.asarray(e["strobe"])[prob.n // 2 - 1]
+            if np.linalg.norm(xh - u[:-1]) < 1e-4 * (1.0 + np.linalg.norm(u[:-1])):
+                kind = "BP"
     elif kind == "PD":
         real = mu[np.abs(mu.imag) < 1e-8]
         lam = _lam_of(real[np.argmin(np.abs(real + 1))]) if real.size else _lam_of(mu[np.argmin(np.abs(mu + 1))])
