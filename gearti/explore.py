@@ -44,7 +44,11 @@ def member_trajectory(ds, at: dict, ic=0, sweep=None, periods=8, samples_per_per
     params = {k[len("param_"):]: v for k, v in ds.attrs.items() if k.startswith("param_")}
     axes = ds.attrs["axes"] if isinstance(ds.attrs["axes"], list) else json.loads(ds.attrs["axes"])
     for k in axes:
-        params[k] = float(sel[k])
+        if k in m.ix or k in m.aliases:
+            params[k] = float(sel[k])
+    for v in sel.data_vars:  # parameters derived by [physical] preprocessing
+        if v.startswith("model_"):
+            params[v[len("model_"):]] = float(sel[v])
     x0 = sel["x_final"].values
     side0 = sel["side_final"].values[: m.n_surfaces]
     return trajectory(m, params, x0, periods, samples_per_period, side0=side0)

@@ -35,6 +35,9 @@ A spec describes a grid of model parameters times initial conditions::
     [output]
     chunk = 8                # values of the first axis per chunk
     max_memory_gb = 4.0
+    # executor = "dask"      # "inprocess" (default) or "dask" (gearti.distributed)
+    # workers = 8            # dask: a local cluster of 8 processes, or
+    # scheduler = "tcp://host:8786"   # an existing scheduler
 
 Every error is a :class:`SpecError` naming the field and its valid range.
 ``reduce(spec, n)`` shrinks every axis to at most ``n`` values and the
@@ -45,6 +48,7 @@ from __future__ import annotations
 
 import copy
 import hashlib
+import json
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -63,12 +67,20 @@ class SpecError(ValueError):
     """An invalid sweep specification; the message names the field."""
 
 
-_TOP = {"sweep", "params", "axes", "initial", "integration", "analysis", "output"}
+_TOP = {"sweep", "params", "axes", "initial", "integration", "analysis", "output", "physical"}
+# [physical]: preprocessing from a gear, lubricant and operating point (gearti.physics)
+_PHYSICAL = {"gear", "lubricant", "operating", "backlash_um", "error_um", "xi", "b_c_um", "film", "condition",
+             "n_phase", "nodes", "order", "T1", "n1", "eta0", "alpha_pv", "sigma1", "sigma2", "cache_dir"}
+# physical axes and their units / valid ranges
+PHYSICAL_AXES = {"n1": ("rpm", 1.0, 1e5), "T1": ("N m", 1e-3, 1e5), "eta0": ("Pa s", 1e-4, 10.0),
+                 "alpha_pv": ("1/Pa", 1e-10, 1e-7), "sigma1": ("m", 0.0, 1e-5), "sigma2": ("m", 0.0, 1e-5),
+                 "backlash_um": ("um", 0.0, 1e4), "error_um": ("um", 0.0, 1e4)}
 _SWEEP = {"model", "description", "name"}
 _INITIAL = {"mode", "n", "seed", "box", "start", "directions"}
 _INTEG = {"steps_per_period", "transient", "record", "locate", "lle", "max_events", "diverge_at"}
 _ANALYSIS = {"period_tol", "max_period", "lle_tol", "max_attractors"}
-_OUTPUT = {"chunk", "max_memory_gb"}
+_OUTPUT = {"chunk", "max_memory_gb", "executor", "workers", "scheduler"}
+_EXECUTORS = ("inprocess", "dask")
 _AXIS = {"linspace", "logspace", "values"}
 
 
@@ -106,6 +118,20 @@ class Spec:
     description: str = ""
     name: str = "sweep"
     raw: dict = field(default_factory=dict, repr=False)
+    # [physical] preprocessing: model parameter -> array over the axes grid
+    # (size 1 along non-physical axes), and the physical axis names
+    derived: dict = field(default_factory=dict, repr=False)
+    physical: dict = field(default_factory=dict, repr=False)
+
+    def axis_unit(self, k):
+        if k in self.physical.get("axes", ()):
+            return PHYSICAL_AXES[k][0]
+        return self.model_obj.param(k).unit
+
+    def axis_doc(self, k):
+        if k in self.physical.get("axes", ()):
+            return f"physical axis {k} (preprocessed per value by gearti.physics)"
+        return self.model_obj.param(k).doc
 
     @property
     def model_obj(self):
@@ -137,7 +163,8 @@ class Spec:
         canon = repr((self.model, sorted(self.params.items()), [(k, v.tolist()) for k, v in self.axes.items()],
                       self.initial["mode"], np.asarray(self.initial["states"]).tolist(),
                       self.initial.get("directions"), sorted(self.scheme.to_dict().items()),
-                      sorted(self.analysis.items()), self.output["chunk"]))
+                      sorted(self.analysis.items()), self.output["chunk"],
+                      json.dumps(self.raw.get("physical", {}), sort_keys=True)))
         return hashlib.sha256(canon.encode()).hexdigest()[:16]
 
 
@@ -179,12 +206,19 @@ def parse_spec(text: str, name: str = "sweep") -> Spec:
         params[model.canonical(k)] = v
 
     axes: dict[str, np.ndarray] = {}
+    phys_axes = []
     for k, ax in raw.get("axes", {}).items():
         where = f"axes.{k}"
-        try:
-            p = model.param(k)
-        except ParameterError as e:
-            raise SpecError(f"{where}: {e}") from None
+        if k in PHYSICAL_AXES and "physical" in raw:
+            phys_axes.append(k)
+            p = None
+        else:
+            try:
+                p = model.param(k)
+            except ParameterError as e:
+                hint = f" (physical axes need a [physical] table: {', '.join(PHYSICAL_AXES)})" \
+                    if k in PHYSICAL_AXES else ""
+                raise SpecError(f"{where}: {e}{hint}") from None
         if not isinstance(ax, dict):
             raise SpecError(f"{where} must be a table with one of: linspace, logspace, values")
         _unknown(ax, _AXIS, where)
@@ -209,11 +243,17 @@ def parse_spec(text: str, name: str = "sweep") -> Spec:
             vals = np.array([_num(v, f"{where}.values[{i}]") for i, v in enumerate(arg)], dtype=float)
         if vals.size == 0:
             raise SpecError(f"{where} is empty; an axis needs at least 1 value")
-        try:
-            p.check(vals, "axes.")
-        except ParameterError as e:
-            raise SpecError(str(e)) from None
-        cname = model.canonical(k)
+        if p is None:
+            unit, lo, hi = PHYSICAL_AXES[k]
+            bad = vals[(vals < lo) | (vals > hi)]
+            if bad.size:
+                raise SpecError(f"axes.{k} = {bad[0]:g} is outside its valid range [{lo:g}, {hi:g}] ({unit})")
+        else:
+            try:
+                p.check(vals, "axes.")
+            except ParameterError as e:
+                raise SpecError(str(e)) from None
+        cname = model.canonical(k) if p is not None else k
         if cname in params:
             raise SpecError(f"{where}: parameter {cname!r} is both fixed in [params] and swept")
         if cname in axes:
@@ -259,11 +299,131 @@ def parse_spec(text: str, name: str = "sweep") -> Spec:
         chunk=_num(out.get("chunk", max(1, min(first_len, 16))), "output.chunk", 1, 10**8, integer=True),
         max_memory_gb=_num(out.get("max_memory_gb", 4.0), "output.max_memory_gb", 0, 1e6, lo_open=True),
     )
+    output.update(_parse_executor(out))
     spec = Spec(model=model.name, text=text, params=params, axes=axes, initial=initial, scheme=scheme,
                 analysis=analysis, output=output, description=sw.get("description", ""),
                 name=sw.get("name", name), raw=raw)
     _check_size(spec)
+    if "physical" in raw:
+        spec.physical = _check_physical(spec, raw["physical"], phys_axes)
     return spec
+
+
+def _check_physical(spec: Spec, ph: dict, phys_axes: list) -> dict:
+    """Validate [physical] (cheap, at parse time); the preprocessing itself
+    runs in :func:`prepare_physical` once the axes are final."""
+    from .physics import geometry as G
+    from .physics.mapping import SPUR000_PARAMS
+
+    _unknown(ph, _PHYSICAL, "physical")
+    if spec.model != "spur000":
+        raise SpecError(f"physical: preprocessing maps to the spur000 model only (sweep.model = {spec.model!r})")
+    presets = {"seed000_table3": (G.seed000_table3, G.seed000_lubricant, G.seed000_operating),
+               "seed003_table1": (G.seed003_table1, G.seed003_lubricant, G.seed003_operating)}
+    gname = ph.get("gear", "seed000_table3")
+    if gname not in presets:
+        raise SpecError(f"physical.gear = {gname!r}; valid presets: {', '.join(presets)}")
+    mk_gear, mk_lub, mk_op = presets[gname]
+    lname = ph.get("lubricant", gname)
+    if lname not in presets:
+        raise SpecError(f"physical.lubricant = {lname!r}; valid presets: {', '.join(presets)}")
+    lub_kw = {k: _num(ph[k], f"physical.{k}") for k in ("eta0", "alpha_pv", "sigma1", "sigma2") if k in ph}
+    op_kw = {k: _num(ph[k], f"physical.{k}") for k in ("T1", "n1") if k in ph}
+    kw = dict(backlash_um=_num(ph.get("backlash_um", 0.4), "physical.backlash_um", 0, 1e4),
+              error_um=_num(ph.get("error_um", 0.2), "physical.error_um", 0, 1e4),
+              xi=_num(ph.get("xi", spec.params.get("xi", 0.05)), "physical.xi", 0, 1),
+              b_c=_num(ph.get("b_c_um", 1.0), "physical.b_c_um", 0, 1e6, lo_open=True) * 1e-6,
+              film=ph.get("film", "global"), condition=ph.get("condition", "lubricated"),
+              n_phase=_num(ph.get("n_phase", 64), "physical.n_phase", 8, 4096, integer=True),
+              N=_num(ph.get("nodes", 600), "physical.nodes", 50, 5000, integer=True),
+              order=_num(ph.get("order", 8), "physical.order", 1, 8, integer=True),
+              cache_dir=ph.get("cache_dir"))
+    clash = sorted((set(spec.params) | set(spec.axes)) & set(SPUR000_PARAMS) - {"xi"})
+    if clash:
+        raise SpecError(f"params/axes: {clash[0]!r} is set by [physical] preprocessing; remove it")
+    try:
+        mk_gear(), presets[lname][1](**lub_kw), mk_op(**op_kw)
+    except ValueError as e:
+        raise SpecError(f"physical: {e}") from None
+    if kw["cache_dir"] is None:
+        import os
+
+        kw["cache_dir"] = os.environ.get("GEARTI_CACHE", os.path.join(os.path.expanduser("~"), ".cache", "gearti"))
+    return dict(axes=phys_axes, gear=gname, lubricant=lname, lub_kw=lub_kw, op_kw=op_kw, kw=kw)
+
+
+def prepare_physical(spec: Spec) -> None:
+    """Run the preprocessing (cached on disk) for every combination of the
+    physical axes and store the derived model parameters on the spec
+    (``spec.derived``). Idempotent; a no-op without [physical]."""
+    import dataclasses
+    import itertools
+
+    from .physics import geometry as G
+    from .physics.mapping import SPUR000_PARAMS, to_spur000
+
+    if not spec.physical or spec.derived:
+        return
+    ph = spec.physical
+    presets = {"seed000_table3": (G.seed000_table3, G.seed000_lubricant, G.seed000_operating),
+               "seed003_table1": (G.seed003_table1, G.seed003_lubricant, G.seed003_operating)}
+    gear = presets[ph["gear"]][0]()
+    lub0 = presets[ph["lubricant"]][1](**ph["lub_kw"])
+    op0 = presets[ph["gear"]][2](**ph["op_kw"])
+    kw, phys_axes = ph["kw"], ph["axes"]
+    names = spec.axis_names
+    grids = [spec.axes[k] if k in phys_axes else [None] for k in names]
+    shape = tuple(len(g) for g in grids)
+    derived = {k: np.zeros(shape) for k in SPUR000_PARAMS}
+    extras = {k: np.zeros(shape) for k in ("k_av", "omega_n", "m_e", "k_ha_over_k_av")}
+    for idx in itertools.product(*[range(n) for n in shape]):
+        lub, op, kk = lub0, op0, dict(kw)
+        for k, i in zip(names, idx):
+            v = grids[names.index(k)][i]
+            if v is None:
+                continue
+            if k in ("n1", "T1"):
+                op = dataclasses.replace(op, **{k: float(v)})
+            elif k in ("eta0", "alpha_pv", "sigma1", "sigma2"):
+                lub = dataclasses.replace(lub, **{k: float(v)})
+            else:
+                kk[k] = float(v)
+        try:
+            d = to_spur000(gear, lub, op, **kk)
+        except ValueError as e:
+            raise SpecError(f"physical preprocessing failed at {dict(zip(names, idx))}: {e}") from None
+        for k in SPUR000_PARAMS:
+            derived[k][idx] = d[k]
+        for k in extras:
+            extras[k][idx] = d[k]
+    m = spec.model_obj
+    for k, arr in derived.items():
+        try:
+            m.param(k).check(arr, "physical -> ")
+        except ParameterError as e:
+            raise SpecError(f"{e}; adjust physical.b_c_um or the axes") from None
+    spec.derived = derived
+    spec.physical["extras"] = extras
+
+
+def _parse_executor(out):
+    """output.executor / workers / scheduler (not part of the spec hash: where
+    a sweep runs does not change its archive)."""
+    ex = out.get("executor", "dask" if ("workers" in out or "scheduler" in out) else "inprocess")
+    if ex not in _EXECUTORS:
+        raise SpecError(f"output.executor = {ex!r}; valid: {', '.join(map(repr, _EXECUTORS))}")
+    workers = out.get("workers")
+    if workers is not None:
+        workers = _num(workers, "output.workers", 1, 10**5, integer=True)
+    sched = out.get("scheduler")
+    if sched is not None and not (isinstance(sched, str) and "://" in sched):
+        raise SpecError(f"output.scheduler = {sched!r} must be a scheduler address like 'tcp://host:8786'")
+    if ex == "inprocess" and (workers is not None or sched is not None):
+        raise SpecError("output.workers / output.scheduler need output.executor = 'dask' (got 'inprocess')")
+    if workers is not None and sched is not None:
+        raise SpecError("output.workers and output.scheduler exclude each other: workers starts a local "
+                        "cluster, scheduler connects to an existing one")
+    return dict(executor=ex, workers=workers, scheduler=sched)
 
 
 def _parse_initial(ini, model, axes):

@@ -120,6 +120,9 @@ class SweepPlan:
 
 
 def plan_sweep(spec: Spec) -> SweepPlan:
+    from .spec import prepare_physical
+
+    prepare_physical(spec)  # [physical] preprocessing (cached on disk), before any archive is written
     axes = spec.axis_names
     pdims = (("sweep",) if spec.follow else ()) + tuple(axes)
     n0 = spec.shape[0] if axes else 1
@@ -139,8 +142,7 @@ def _coords(plan: SweepPlan) -> xr.Dataset:
         coords["sweep"] = ("sweep", list(spec.initial["directions"]),
                            {"long_name": "follow direction along the axis", "units": "1"})
     for k, v in spec.axes.items():
-        p = m.param(k)
-        coords[k] = (k, v, {"units": p.unit, "long_name": p.doc})
+        coords[k] = (k, v, {"units": spec.axis_unit(k), "long_name": spec.axis_doc(k)})
     coords["ic"] = ("ic", np.arange(spec.n_ic), {"units": "1", "long_name": "initial condition index"})
     coords["sample"] = ("sample", np.arange(spec.scheme.record), {
         "units": "forcing periods", "long_name": "recorded period (after the transient)"})
@@ -154,6 +156,17 @@ def _coords(plan: SweepPlan) -> xr.Dataset:
                       {"units": ",".join(m.state_units), "long_name": "initial states (follow: starting states)"})
     for k, v in spec.params.items():
         ds.attrs[f"param_{k}"] = v
+    if spec.derived:
+        dims = tuple(spec.axis_names)
+        for k, arr in spec.derived.items():
+            full = np.broadcast_to(arr, spec.shape)
+            ds[f"model_{k}"] = (dims, np.array(full), {"units": m.param(k).unit,
+                                                        "long_name": f"{k} from [physical] preprocessing"})
+        units = {"k_av": "N/m", "omega_n": "rad/s", "m_e": "kg", "k_ha_over_k_av": "1"}
+        for k, arr in spec.physical["extras"].items():
+            ds[f"phys_{k}"] = (dims, np.array(np.broadcast_to(arr, spec.shape)), {"units": units[k]})
+        ds.attrs["physical"] = json.dumps({k: v for k, v in spec.physical.items() if k != "extras"}, default=str)
+        ds.attrs["physical"] = ds.attrs["physical"].replace(str(spec.physical["kw"].get("cache_dir")), "<cache>")
     return ds
 
 
@@ -205,8 +218,13 @@ def run_chunk(plan: SweepPlan, i: int, carry: tuple | None = None) -> dict:
     pshape = tuple(len(v) for v in ax_vals)
     mesh = np.meshgrid(*ax_vals, indexing="ij") if axes else []
     vals = dict(spec.params)
+    phys = set(spec.physical.get("axes", ()))
     for k, g in zip(axes, mesh):
-        vals[k] = g
+        if k not in phys:
+            vals[k] = g
+    for k, arr in spec.derived.items():  # [physical] preprocessing, per point
+        sub = arr[a:b] if arr.shape[0] > 1 else arr
+        vals[k] = np.broadcast_to(sub, pshape)
     P = m.pack(vals, pshape).reshape(-1, m.n_params)
     npts = P.shape[0]
     if not spec.follow:
@@ -287,7 +305,7 @@ def _edge_carry(res, plan, i):
 def create_archive(plan: SweepPlan, path) -> Archive:
     spec = plan.spec
     m = plan.model
-    units = {k: m.param(k).unit for k in spec.axes}
+    units = {k: spec.axis_unit(k) for k in spec.axes}
     attrs = dict(provenance(spec.text), title=f"gearti sweep {spec.name}", model=m.name, model_source=m.source,
                  spec_hash=spec.hash, description=spec.description, axes=json.dumps(spec.axis_names),
                  units=json.dumps(units), scheme=json.dumps(spec.scheme.to_dict()),
@@ -322,7 +340,13 @@ def run_sweep(spec: Spec, archive=None, progress: bool = True, stop_after: int |
     archive: output path (a directory store); None keeps it in memory.
     stop_after: test hook, stop after this many chunks of this call (the
     archive is then left incomplete, as after an interruption); returns None.
+    A spec with ``[output] executor = "dask"`` runs on dask.distributed
+    instead (:func:`gearti.distributed.run_sweep_dask`).
     """
+    if spec.output.get("executor", "inprocess") == "dask":
+        from .distributed import run_sweep_dask
+
+        return run_sweep_dask(spec, archive, progress=progress, stop_after=stop_after)
     plan = plan_sweep(spec)
     arc = open_or_create(plan, archive)
     done = arc.done()

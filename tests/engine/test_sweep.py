@@ -70,6 +70,12 @@ BAD = [
     ("[sweep]\nmodel='spur000'\n[params]\nzeta=1\n", "params.zeta: unknown parameter 'zeta'"),
     ("[sweep]\nmodel='spur000'\n[integration]\nsteps_per_period=2\n", "integration.steps_per_period = 2 is outside its valid range [8"),
     ("[sweep]\nmodel='spur000'\n[initial]\nmode='spiral'\n", "initial.mode = 'spiral'"),
+    ("[sweep]\nmodel='spur000'\n[physical]\ngear='nope'\n", "physical.gear = 'nope'; valid presets"),
+    ("[sweep]\nmodel='spur000'\n[physical]\nfoo=1\n", "physical: unknown key 'foo'"),
+    ("[sweep]\nmodel='spur000'\n[params]\nw=1.0\n[physical]\n", "'w' is set by [physical]"),
+    ("[sweep]\nmodel='spur000'\n[axes.n1]\nvalues=[1000.0]\n", "physical axes need a [physical] table"),
+    ("[sweep]\nmodel='spur000'\n[physical]\n[axes.n1]\nvalues=[-5.0]\n", "axes.n1 = -5 is outside its valid range"),
+    ("[sweep]\nmodel='spur000'\n[physical]\nb_c_um=0.0\n", "physical.b_c_um = 0.0 is outside its valid range"),
 ]
 
 
