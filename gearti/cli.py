@@ -1,6 +1,7 @@
 """The ``gearti`` command line.
 
     gearti run SPEC [-o ARCHIVE] [--reduce N]   run or resume a sweep, write its figure
+        [--workers N | --scheduler tcp://HOST:PORT]  ... on dask.distributed
     gearti info ARCHIVE                         what an archive holds, complete or not
     gearti plot ARCHIVE [-o PNG] [--color-by npq] [--axis w] [--at E=0.2]
     gearti models                               registered models and their parameters
@@ -30,6 +31,8 @@ def cmd_run(a):
     from .sweep import run_sweep
 
     spec = load_spec(a.spec, reduce=a.reduce)
+    if a.workers or a.scheduler:  # the dask executor, gearti.distributed
+        spec.output.update(executor="dask", workers=a.workers, scheduler=a.scheduler)
     out = Path(a.output) if a.output else Path("out") / f"{spec.name}.zarr"
     out.parent.mkdir(parents=True, exist_ok=True)
     ds = run_sweep(spec, str(out), progress=not a.no_progress)
@@ -121,6 +124,10 @@ def build_parser():
     r.add_argument("--reduce", type=int, default=None,
                    help="shrink every axis to at most N values and the initial conditions to N per state")
     r.add_argument("--no-progress", action="store_true")
+    ex = r.add_mutually_exclusive_group()
+    ex.add_argument("--workers", type=int, metavar="N",
+                    help="run on a local dask cluster of N worker processes (1 thread each); needs gearti[dask]")
+    ex.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on an existing dask scheduler")
     r.add_argument("--no-plot", action="store_true", help="do not write the figure")
     r.add_argument("--plot", help="figure path (default <archive>.png)")
     r.add_argument("--color-by", choices=["sweep", "npq"], default="sweep")
