@@ -176,25 +176,26 @@ def _build(model, N, M, ntr, ntan, locate, max_events, diverge_at, L, exact):
                 r2 = ti.max(u, v)
         elif ti.abs(b) > 1e-300:
             r1 = -c / b
-        res = 2.0
+        # bracket of the earliest root, then one root search (one inlined copy)
         lo = 0.0
-        found = 0
+        hi = -1.0
         if r1 > THETA_MIN and r1 < 1.0:
             v1, _d = hpoly(d0, m0, d1, m1, r1)
             if v1 < 0.0:
-                res = root_in(d0, m0, d1, m1, lo, r1)
-                found = 1
+                hi = r1
             else:
                 lo = r1
-        if found == 0 and r2 > THETA_MIN and r2 < 1.0:
+        if hi < 0.0 and r2 > THETA_MIN and r2 < 1.0:
             v2, _d = hpoly(d0, m0, d1, m1, r2)
             if v2 < 0.0:
-                res = root_in(d0, m0, d1, m1, lo, r2)
-                found = 1
+                hi = r2
             else:
                 lo = r2
-        if found == 0 and d1 < 0.0:
-            res = root_in(d0, m0, d1, m1, lo, 1.0)
+        if hi < 0.0 and d1 < 0.0:
+            hi = 1.0
+        res = 2.0
+        if hi > 0.0:
+            res = root_in(d0, m0, d1, m1, lo, hi)
         return res
 
     @ti.func
@@ -242,34 +243,33 @@ def _build(model, N, M, ntr, ntan, locate, max_events, diverge_at, L, exact):
                     Ys = Yo
                     cs = cst
                     conv = 0
-                    for _n in range(NEWTON_ITERS):
+                    # NEWTON_ITERS updates, then the sub-step at the last s (one inlined copy)
+                    for _n in range(NEWTON_ITERS + 1):
                         if conv == 0:
                             cs = terms_at(tc + s, p)
                             xs, Ys = rk4(xo, fo, Yo, cst, terms_at(tc + 0.5 * s, p), cs, side, p, s)
-                            fs = frhs(xs, cs, side, p)
-                            g = 0.0
-                            r = 0.0
-                            for k in ti.static(range(nsf)):
-                                if k == kb:
-                                    g = gk(k, xs, p)
-                                    r = rk(k, xs, fs, p)
                             conv = 1
-                            if r != 0.0:
-                                sn = s - g / r
-                                ds = sn - s
-                                if sn > 0.0 and sn <= rem and ti.abs(ds) > NEWTON_STOP * rem:
-                                    s = sn
-                                    conv = 0
-                                    if ti.static(ntan == 0):
-                                        if ti.abs(ds) <= NEWTON_EXTRAP * rem:
-                                            # another sub-step would land within ~|ds| (|ds| + (lambda h)^4/24)
-                                            # of the first-order update: take that instead
-                                            xs = xs + ds * fs
-                                            cs = terms_at(tc + s, p)
-                                            conv = 1
-                    if conv == 0:
-                        cs = terms_at(tc + s, p)
-                        xs, Ys = rk4(xo, fo, Yo, cst, terms_at(tc + 0.5 * s, p), cs, side, p, s)
+                            if _n < NEWTON_ITERS:
+                                fs = frhs(xs, cs, side, p)
+                                g = 0.0
+                                r = 0.0
+                                for k in ti.static(range(nsf)):
+                                    if k == kb:
+                                        g = gk(k, xs, p)
+                                        r = rk(k, xs, fs, p)
+                                if r != 0.0:
+                                    sn = s - g / r
+                                    ds = sn - s
+                                    if sn > 0.0 and sn <= rem and ti.abs(ds) > NEWTON_STOP * rem:
+                                        s = sn
+                                        conv = 0
+                                        if ti.static(ntan == 0):
+                                            if ti.abs(ds) <= NEWTON_EXTRAP * rem:
+                                                # another sub-step would land within ~|ds| (|ds| + (lambda h)^4/24)
+                                                # of the first-order update: take that instead
+                                                xs = xs + ds * fs
+                                                cs = terms_at(tc + s, p)
+                                                conv = 1
                     fm = frhs(xs, cs, side, p)
                     xn = xs
                     for k in ti.static(range(nsf)):
