@@ -123,17 +123,18 @@ def chunk_task(spec, archive, i, prev=None, carry=None):
 
     prev: the predecessor task's result (follow mode), whose ``carry`` seeds
     this chunk; carry: the seed when the predecessor was already in the
-    archive. Returns the chunk's data hash, its edge carry and timings.
+    archive. Returns the chunk's data hash, its edge carry and timings
+    (compute_cpu_s: CPU time of the whole worker process while computing).
     """
     from .store import Archive
     from .sweep import _edge_carry, plan_sweep, run_chunk
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     plan = plan_sweep(spec)
     if prev is not None:
         carry = prev["carry"]
     res = _taichi_thread().submit(run_chunk, plan, i, carry).result()
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     arc = Archive.open(archive)
     view = _DataOnly(arc.group)
     Archive(arc.path, view).write_chunk(i, plan.region(i), res)
@@ -141,7 +142,8 @@ def chunk_task(spec, archive, i, prev=None, carry=None):
     _maybe_kill(archive)
     return dict(i=i, hash=view.records["chunk_hash"].value[i],
                 carry=_edge_carry(res, plan, i) if spec.follow else None,
-                members=plan.members_in(i), compute_s=t1 - t0, write_s=t2 - t1, pid=os.getpid())
+                members=plan.members_in(i), compute_s=t1 - t0, compute_cpu_s=c1 - c0, write_s=t2 - t1,
+                pid=os.getpid())
 
 
 def _maybe_kill(archive):
