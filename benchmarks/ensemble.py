@@ -309,8 +309,12 @@ def main(argv=None):
     ap.add_argument("--lanes", default="8,16", help="lane counts of the lane kernel (comma list, '' for none)")
     ap.add_argument("--repeat", type=int, default=3, help="timed repetitions (best is kept)")
     ap.add_argument("--no-numba", action="store_true")
+    ap.add_argument("--cold", action="store_true",
+                    help="disable Taichi's offline kernel cache, so the warm-up times are full compile times")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "ensemble.json"))
     a = ap.parse_args(argv)
+    if a.cold:
+        os.environ["TI_OFFLINE_CACHE"] = "0"  # read by ti.init (taichi is started lazily, on the first run)
     model = get_model(MODEL)
     if a.quick:
         npts, per, scheme = 50, 40, Scheme(steps_per_period=128, transient=20, record=8)
@@ -363,7 +367,8 @@ def main(argv=None):
     rate = {name: steps / best[name] for name in variants}
     print(f"\nseed 000 ({MODEL}), {nmem} members ({npts} points x {per}), N={scheme.steps_per_period}, "
           f"{scheme.transient}+{scheme.record} periods, event location on, {os.cpu_count()} cores, "
-          f"load avg during timing {min(loads):.1f}..{max(loads):.1f}")
+          f"load avg during timing {min(loads):.1f}..{max(loads):.1f}, "
+          f"warm-up {'with full compiles' if a.cold else 'may be Taichi offline-cache loads (--cold: full compiles)'}")
     print(f"{'variant':18s} {'Msteps/s':>10s} {'best s':>8s} {'warm-up s':>10s} {'x numba':>8s} "
           f"{'crossings':>10s} {'|d| vs ens (median)':>20s}")
     nb = rate.get("numba_prange")
@@ -382,11 +387,14 @@ def main(argv=None):
         scheme=scheme.to_dict(), member_steps=steps, cores=os.cpu_count(), machine=platform.processor() or
         platform.machine(), load_average_during_timing=[min(loads), max(loads)], repeat=a.repeat,
         numba_version=numba_version,
+        taichi_offline_cache=not a.cold,
+        warmup_note=("warm-up = first call on a small slice: Taichi compile (or offline-cache load when "
+                     "taichi_offline_cache), numba JIT (no cache)"),
         throughput={n: dict(steps_per_s=rate[n], best_seconds=best[n], warmup_seconds=warm[n],
                             ratio_to_numba=(rate[n] / nb if nb else None), **agree[n]) for n in variants},
         poincare=dict(scheme=acc_scheme.to_dict(), x0=[0.05, 0.0], reference="scipy_flow DOP853 rtol=1e-12 atol=1e-13",
                       rows=acc),
-        command="python benchmarks/ensemble.py" + (" --quick" if a.quick else ""),
+        command="python " + " ".join(["benchmarks/ensemble.py"] + (sys.argv[1:] if argv is None else list(argv))),
     )
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     Path(a.out).write_text(json.dumps(result, indent=1))
