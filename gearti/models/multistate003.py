@@ -91,7 +91,7 @@ from . import register
 from .base import GearModel, Param, ParameterError
 from ..physics.friction_tables import FRICTION_MODELS, N_HARM, model_friction_params
 
-__all__ = ["MultiState003", "mesh_force_stats", "add_mesh_force", "mesh_force_trace"]
+__all__ = ["MultiState003", "mesh_force_stats", "add_mesh_force", "mesh_force_trace", "linear_contact_orbit"]
 
 
 def _friction_params():
@@ -226,6 +226,43 @@ class MultiState003(GearModel):
 
 
 # --------------------------------------------------------------------------
+# permanent drive-side contact: the linear problem (grazing load, 1-0-0 orbit)
+# --------------------------------------------------------------------------
+def linear_contact_orbit(model, params, n=8001):
+    """The periodic orbit of permanent drive-side contact, from scipy alone (no events).
+
+    In contact the equation is linear in (X - D, X') with periodic coefficients, so
+    X - D = F a(tau) + E b(tau) with a, b the periodic responses to unit load and unit
+    excitation (linear shooting over one period, DOP853 at rtol 1e-11). Returns
+    (F_g, start) where F_g is the grazing load (the F at which min X = D, for the other
+    parameters of ``params``) and start(F) the orbit's state (X, X') at tau = 0. Above F_g
+    this orbit is the 1-0-0 motion of seed 003."""
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import brentq
+    from ..ops import np_ops
+
+    pd = model.resolve(params)
+    P = model.pack(pd)
+    w, xi, E, D = pd["w"], pd["xi"], pd["E"], pd["D"]
+    T = 2 * math.pi / w
+
+    def field(t, z, load, exc):
+        K, _, Am, _ = model.terms(np_ops, t, list(P))
+        return [z[1], load + exc * w * w * math.cos(w * t) - Am * (K * z[0] + xi * z[1])]
+
+    kw = dict(rtol=1e-11, atol=1e-13, method="DOP853")
+    sols, z0 = [], []
+    for load, exc in ((1.0, 0.0), (0.0, 1.0)):
+        zp = solve_ivp(field, (0, T), np.zeros(2), args=(load, exc), **kw).y[:, -1]
+        Phi = np.column_stack([solve_ivp(field, (0, T), e, args=(0.0, 0.0), **kw).y[:, -1] for e in np.eye(2)])
+        zs = np.linalg.solve(np.eye(2) - Phi, zp)
+        z0.append(zs)
+        sols.append(solve_ivp(field, (0, T), zs, args=(load, exc), t_eval=np.linspace(0, T, n), **kw).y[0])
+    Fg = brentq(lambda F: (F * sols[0] + E * sols[1]).min(), 1e-6, 10.0, xtol=1e-12)
+    return Fg, lambda F: np.array([D, 0.0]) + F * z0[0] + E * z0[1]
+
+
+# --------------------------------------------------------------------------
 # dynamic mesh force: post-processing integrator (numpy, vectorised)
 # --------------------------------------------------------------------------
 def _vec_terms(m, t, plist):
@@ -356,7 +393,13 @@ def add_mesh_force(path, periods=16, steps_per_period=None):
         "fm_max": (md, st["fm_max"].reshape(shape), dict(attrs, long_name="max dynamic mesh force")),
         "fm_amp": (md, st["fm_amp"].reshape(shape), dict(attrs, long_name="dynamic mesh force amplitude (max-min)/2")),
     })
-    out.to_zarr(str(path), mode="a")
+    import zarr
+    keep = dict(zarr.open_group(str(path), mode="r").attrs)  # xarray's append rewrites the group attrs
+    out.attrs = {}
+    out.to_zarr(str(path), mode="a", consolidated=False)
+    g = zarr.open_group(str(path), mode="a")
+    g.attrs.update(dict(keep, mesh_force="fm_min/fm_max/fm_amp added by gearti.models.multistate003."
+                        "add_mesh_force (derived, not covered by content_hash)"))
     return out
 
 

@@ -75,7 +75,6 @@ and a short load transfer at pair entry and exit.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from functools import lru_cache
 

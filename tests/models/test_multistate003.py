@@ -17,8 +17,7 @@ import pytest
 from gearti.integrate import Scheme, scipy_flow
 from gearti.kernels.ensemble import run_ensemble
 from gearti.models import get_model
-from gearti.models.multistate003 import mesh_force_stats, mesh_force_trace
-from gearti.ops import np_ops
+from gearti.models.multistate003 import linear_contact_orbit, mesh_force_stats, mesh_force_trace
 from gearti.physics.friction_tables import FRICTION_MODELS, friction_table, model_friction_params
 
 CONF = Scheme(steps_per_period=32, transient=2, record=4, tangent=1)
@@ -198,37 +197,6 @@ def test_saltation_monodromy_matches_finite_differences(m, F):
 # --------------------------------------------------------------------------
 # seed 003 qualitative results: load bifurcation
 # --------------------------------------------------------------------------
-def _linear_contact_orbit(m):
-    """Periodic permanent-contact (linear) orbit from scipy: X - D = F a(tau) + E b(tau)
-    with the periodic solutions a, b of the contact equation for unit load and unit
-    excitation. Returns (grazing load F_g where min X = D, z(F) = the orbit's state at tau = 0)."""
-    from scipy.integrate import solve_ivp
-    from scipy.optimize import brentq
-
-    pd = m.resolve(STUDY)
-    P = m.pack(pd)
-    w, xi, E, D = pd["w"], pd["xi"], pd["E"], pd["D"]
-    T = 2 * math.pi / w
-
-    def field(t, z, load, exc):
-        K, _, Am, _ = m.terms(np_ops, t, list(P))
-        y, v = z
-        return [v, load + exc * w * w * math.cos(w * t) - Am * (K * y + xi * v)]
-
-    sols, starts = [], []
-    kw = dict(rtol=1e-11, atol=1e-13)
-    for load, exc in ((1.0, 0.0), (0.0, 1.0)):
-        zp = solve_ivp(field, (0, T), np.zeros(2), args=(load, exc), **kw).y[:, -1]
-        Phi = np.column_stack([solve_ivp(field, (0, T), e, args=(0.0, 0.0), **kw).y[:, -1] for e in np.eye(2)])
-        zs = np.linalg.solve(np.eye(2) - Phi, zp)
-        ts = np.linspace(0, T, 4001)
-        sols.append(solve_ivp(field, (0, T), zs, args=(load, exc), t_eval=ts, **kw).y[0])
-        starts.append(zs)
-    a, b = sols
-    Fg = brentq(lambda F: (F * a + E * b).min(), 0.01, 1.0, xtol=1e-10)
-    return Fg, lambda F: np.array([D, 0.0]) + F * starts[0] + E * starts[1]
-
-
 def _follow_down(m, Fs, start, nic=4):
     """Follow the attractors from high to low load (the sweep engine's follow mode,
     direction "down" runs from the last axis value to the first: ``Fs`` ascending),
@@ -273,7 +241,7 @@ def test_load_bifurcation_seed003(m):
     """1-0-0 above F = 0.11, grazing near F = 0.10 to 1-1-0 (bracketing the
     linear-theory grazing load), period doubling on the way down, chaos with
     back-side impacts at F = 0.03."""
-    Fg, orbit = _linear_contact_orbit(m)
+    Fg, orbit = linear_contact_orbit(m, STUDY)  # scipy, no events
     assert 0.10 < Fg < 0.115, Fg
     Fs = sorted([0.16, 0.14, 0.12, round(Fg + 0.002, 4), round(Fg - 0.002, 4), 0.09, 0.07, 0.055, 0.045, 0.043,
                  0.03])
