@@ -47,3 +47,24 @@ def test_lanes_match_run_ensemble_with_crossings():
     np.testing.assert_array_equal(a["side_final"], b["side_final"])
     for k in ("strobe", "xmin", "xmax", "x_final"):
         np.testing.assert_allclose(b[k], a[k], rtol=0, atol=1e-10, err_msg=k)
+
+
+@pytest.mark.slow
+def test_lanes_tangent_and_unlocated():
+    from gearti.kernels.ensemble import run_ensemble
+    from gearti.kernels.lanes import run_ensemble_lanes
+
+    m = get_model("spur000")
+    rng = np.random.default_rng(2)
+    P = m.pack(dict(w=np.array([0.5, 0.8, 1.5]), kc1=0.1))
+    pi = np.repeat(np.arange(3), 5)
+    x0 = rng.uniform(-1, 1, (len(pi), 2))
+    for s in (Scheme(steps_per_period=64, transient=5, record=6, tangent=1),
+              Scheme(steps_per_period=64, transient=5, record=6, locate=False)):
+        a = run_ensemble(m, P, x0, s, point_index=pi)
+        b = run_ensemble_lanes(m, P, x0, s, point_index=pi, lanes=4)
+        assert sorted(a) == sorted(b)
+        np.testing.assert_array_equal(a["crossings"], b["crossings"])
+        for k in a:
+            np.testing.assert_allclose(np.asarray(b[k], float), np.asarray(a[k], float), rtol=0, atol=1e-10,
+                                       err_msg=k)

@@ -495,7 +495,13 @@ def run_ensemble_lanes(model, P: np.ndarray, x0: np.ndarray, scheme, point_index
     group (one parameter point per group). ``exact``: use the unchanged
     scalar crossing path of the ensemble kernel. ``diagnostics``: add
     ``lane_steps_located`` (lane-steps sent to the crossing path).
+    ``scheme.locate = False`` (and a model without surfaces) is handed to
+    :func:`~gearti.kernels.ensemble.run_ensemble` unchanged.
     """
+    if not scheme.locate or model.n_surfaces == 0:
+        # the unlocated baseline (sides from the sign of g at every stage) and
+        # surface-free models have no crossing path to vectorize around
+        return _ens.run_ensemble(model, P, x0, scheme, point_index=point_index, side0=side0)
     P = np.ascontiguousarray(P, dtype=np.float64).reshape(-1, model.n_params)
     x0 = np.ascontiguousarray(x0, dtype=np.float64).reshape(-1, model.n_state)
     nmem = x0.shape[0]
