@@ -67,6 +67,24 @@ i.e. an impact. seed 003's Sigma_p (X = +D, drive-side impacts) and Sigma_q
 (X = -D, back-side impacts) count those: ``npq_surfaces = ((0, -1), (1, -1))``;
 Sigma_n is the stroboscopic section.
 
+Parameters and seed 003's numbers (findings)
+---------------------------------------------
+Defaults are seed 003 section 3.1 as printed (w = 0.2, F = 0.1, kappa = 0.25,
+xi = 0.05, E = 0.12, D = 1), EHL friction, R = 0.9 (seed 003 gives no value),
+``sepdamp = 0``. At w = 0.2 the response is quasi-static: X - D stays above
+about (F - E w^2) / (1 + kappa) (:meth:`MultiState003.quasi_static_min_gap`), so
+the printed parameters give permanent contact for every F > 0.005 and no impact
+case at all; there the mesh-force amplitude ranks none < EHL < mixed < dry as
+seed 003 says (0.0042, 0.0051, 0.0127, 0.0175). The load sequence of section
+3.2 appears at w = 0.76 (sweeps/seed003_load.toml, benchmarks/seed003_figures.py):
+1-0-0 down to the grazing load F = 0.1080 (linear theory,
+:func:`linear_contact_orbit`; the follow-down sweep switches to 1-1-0 between
+0.1080 and 0.1075), 1-1-0 down to the first period doubling at F = 0.0466
+(multiplier through -1 on the shot 1-1-0 branch; sweep bracket 0.0470-0.0465),
+4-4-0 / 4-2-0 / 8-4-0 windows and chaos below F = 0.035, back-side impacts at
+F = 0.03. Near this resonance the friction model barely changes the mesh-force
+amplitude of the 1-0-0 and 1-1-0 motions (< 3 %, not in seed 003's order).
+
 Dynamic mesh force
 ------------------
 F_m = [1 + Phi_m] H_m in drive-side contact, -[1 + Phi_i] H_i in back-side

@@ -294,3 +294,25 @@ def test_mesh_force_amplitude_ranks_ehl_mixed_dry(m, w, F):
     amp = st["fm_amp"]
     assert amp[0] < amp[1] < amp[2] < amp[3], amp
     assert (st["fm_min"] > 0).all()
+
+
+def test_add_mesh_force_to_archive(m, tmp_path):
+    """The archive route: a reduced shipped spec, then fm_* appended; the archive
+    stays complete and the values equal a direct mesh_force_stats call."""
+    from gearti.models.multistate003 import add_mesh_force
+    from gearti.spec import load_spec
+    from gearti.store import open_archive
+    from gearti.sweep import run_sweep
+    from pathlib import Path
+
+    spec = load_spec(Path(__file__).resolve().parents[2] / "sweeps" / "seed003_friction_w02.toml", reduce=2)
+    path = str(tmp_path / "f.zarr")
+    run_sweep(spec, path, progress=False)
+    add_mesh_force(path, periods=2)
+    ds = open_archive(path)
+    assert {"fm_min", "fm_max", "fm_amp"} <= set(ds.data_vars)
+    fr = ds["friction"].values
+    P = m.pack(dict(spec.params, friction=fr[:, None] * np.ones(ds.sizes["ic"])), (len(fr), ds.sizes["ic"]))
+    st = mesh_force_stats(m, P.reshape(-1, m.n_params), ds["x_final"].values.reshape(-1, 2),
+                          ds["side_final"].values.reshape(-1, 2), periods=2, steps_per_period=128)
+    np.testing.assert_allclose(ds["fm_amp"].values.ravel(), st["fm_amp"], rtol=1e-12)
