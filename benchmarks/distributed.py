@@ -204,10 +204,6 @@ def main():
         chunk_overhead_s_per_task=rows[f"cluster{N}"]["tiny"]["overhead_s_per_task"],
         chunk_overhead_s_per_task_1worker=rows["cluster1"]["tiny"]["overhead_s_per_task"],
         chunk_overhead_s_inprocess=(tiny_in["wall_s"] - tiny_in["compute_s"]) / res["problems"]["tiny"]["chunks"],
-        # one worker process, one Taichi thread (the 1-worker run; see its CPU share)
-        members_per_s_1worker=res["problems"]["work"]["members"] / w["cluster1"],
-        member_steps_per_s_1worker=res["problems"]["work"]["members"] * res["problems"]["work"]["steps_per_period"]
-        * res["problems"]["work"]["periods"] / w["cluster1"],
         members_per_s_per_worker=res["problems"]["work"]["members"] / (N * w[f"cluster{N}"]),
         member_steps_per_s_per_worker=res["problems"]["work"]["members"] * res["problems"]["work"]["steps_per_period"]
         * res["problems"]["work"]["periods"] / (N * w[f"cluster{N}"]),
