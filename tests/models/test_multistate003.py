@@ -254,6 +254,11 @@ def test_load_bifurcation_seed003(m):
             assert lab == ["1-0-0"] * len(lab), (F, lab)
         elif F >= 0.055:
             assert lab == ["1-1-0"] * len(lab), (F, lab)
+    # the sweep's 1-0-0 orbit is the linear permanent-contact orbit (kernel RK4 vs scipy)
+    st = ds["strobe"].isel(sweep=0).values  # (F, ic, sample, state)
+    for i, F in enumerate(Fs):
+        if F > Fg + 0.01:
+            np.testing.assert_allclose(st[i, :, -1], np.broadcast_to(orbit(F), st[i, :, -1].shape), atol=1e-7)
     # period doubling: a 2-2-0 orbit below 0.055 and above the chaotic range
     i45, i43 = Fs.index(0.045), Fs.index(0.043)
     assert ((n[i45] == 2) & (p[i45] == 2)).any() or ((n[i43] == 2) & (p[i43] == 2)).any()
