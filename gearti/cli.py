@@ -148,7 +148,7 @@ def build_parser():
     m = sub.add_parser("models", help="list registered models")
     m.set_defaults(func=cmd_models)
 
-    for modname in ("gearti.physics.cli", "gearti.continuation.cli"):
+    for modname in ("gearti.physics.cli", "gearti.continuation.cli", "gearti.analysis.cli"):
         try:
             mod = __import__(modname, fromlist=["add_subcommands"])
         except ImportError:

@@ -1,0 +1,219 @@
+"""Figures of the dynamics analyses (matplotlib imported lazily).
+
+* :func:`basin_map`: a basin Dataset (:func:`gearti.analysis.basins.basin`)
+  as a labelled map, the attractors' section points drawn over it, the
+  basin fractions with their uncertainty in the legend;
+* :func:`regime_map`: a two-axis sweep Dataset (``gearti run`` of a grid
+  spec) as design charts: the motion class / n-p-q label and the LLE per
+  cell;
+* :func:`diagnostics_panel`: a :func:`gearti.analysis.diagnostics.diagnose`
+  Dataset: time history, phase portrait, Poincare map, FFT spectrum,
+  correlation sum.
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+__all__ = ["basin_map", "regime_map", "diagnostics_panel", "cell_trajectory"]
+
+PALETTE = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22",
+           "#7f7f7f", "#aec7e8", "#ffbb78"]
+DIVERGED = "#303030"
+
+
+def _listed(n):
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    cols = [DIVERGED] + [PALETTE[i % len(PALETTE)] for i in range(n)]
+    return ListedColormap(cols), BoundaryNorm(np.arange(-1.5, n, 1.0), n + 1)
+
+
+def basin_map(ds, ax=None, points=True, title=None):
+    """Draw the basin map; returns the Figure."""
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
+
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7.2, 6), constrained_layout=True)
+    fig = ax.figure
+    na = ds.sizes["attractor"]
+    cmap, norm = _listed(na)
+    x, y = ds["x"].values, ds["y"].values
+    ax.imshow(ds["label"].values, origin="lower", extent=[x[0], x[-1], y[0], y[-1]], aspect="auto",
+              cmap=cmap, norm=norm, interpolation="nearest")
+    handles = []
+    for a in range(na):
+        lab = str(ds["att_label"].values[a])
+        f, e = float(ds["fraction"][a]), float(ds["fraction_err"][a])
+        handles.append(Patch(color=PALETTE[a % len(PALETTE)], label=f"{lab}: {f:.3f} +- {e:.3f}"))
+        if points:
+            P = ds["att_points"].values[a]
+            xi = list(ds["state"].values).index(ds.attrs["x_state"])
+            yi = list(ds["state"].values).index(ds.attrs["y_state"])
+            mk = "o" if int(ds["att_motion"][a]) == 1 else "."
+            ax.scatter(P[:, xi], P[:, yi], s=60 if mk == "o" else 2, marker=mk, color="white",
+                       edgecolor="k", lw=1.0, zorder=4)
+    f, e = float(ds["fraction"][-1]), float(ds["fraction_err"][-1])
+    handles.append(Patch(color=DIVERGED, label=f"diverged / unresolved: {f:.3f} +- {e:.3f}"))
+    ax.legend(handles=handles, fontsize=8, loc="upper right", framealpha=0.85, title="attractor: basin fraction")
+    ux, uy = ds["x"].attrs.get("units", ""), ds["y"].attrs.get("units", "")
+    ax.set_xlabel(f"{ds.attrs['x_state']} at the section [{ux}]")
+    ax.set_ylabel(f"{ds.attrs['y_state']} at the section [{uy}]")
+    if title is None:
+        pd = json.loads(ds.attrs["params"])
+        keep = {k: pd[k] for k in ("w", "kc1", "D", "E", "Fm", "xi") if k in pd}
+        title = f"{ds.attrs['model']} basins, " + ", ".join(f"{k}={v:g}" for k, v in keep.items())
+    ax.set_title(title, fontsize=10)
+    return fig
+
+
+def _labels2d(ds, xname, yname, at):
+    from .plot import npq_labels
+
+    sel = ds
+    for k, v in (at or {}).items():
+        sel = sel.sel({k: v}, method="nearest")
+    if "sweep" in sel.dims:
+        sel = sel.isel(sweep=0)
+    sel = sel.isel(ic=0) if "ic" in sel.dims else sel
+    sel = sel.transpose(yname, xname, ...)
+    lab = npq_labels(sel)
+    mo = sel["motion"].values
+    lab = np.where(mo == 3, "chaotic", np.where(mo == 2, "quasi-periodic", np.where(mo == -1, "diverged", lab)))
+    return sel, lab
+
+
+def regime_map(ds, x="w", y=None, at=None, max_labels=12):
+    """Motion class (n-p-q) and LLE per cell of a two-axis sweep; returns the Figure.
+
+    The first initial condition of each cell is drawn (the member of a
+    follow sweep's first direction)."""
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    axes = ds.attrs["axes"]
+    axes = json.loads(axes) if isinstance(axes, str) else list(axes)
+    y = y or [a for a in axes if a != x][0]
+    sel, lab = _labels2d(ds, x, y, at)
+    uniq, counts = np.unique(lab, return_counts=True)
+    order = [u for _, u in sorted(zip(-counts, uniq))]
+    shown = order[:max_labels]
+    code = np.full(lab.shape, len(shown), int)
+    for i, u in enumerate(shown):
+        code[lab == u] = i
+    special = {"chaotic": "#000000", "diverged": "#7f7f7f", "quasi-periodic": "#8c564b", "non-periodic": "#c7c7c7"}
+    cols, k = [], 0
+    for u in shown:
+        if u in special:
+            cols.append(special[u])
+        else:
+            cols.append(PALETTE[k % len(PALETTE)])
+            k += 1
+    cols.append("#ffffff")
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 5), constrained_layout=True)
+    xv, yv = sel[x].values, sel[y].values
+    ext = [xv[0], xv[-1], yv[0], yv[-1]]
+    a1.imshow(code, origin="lower", extent=ext, aspect="auto", cmap=ListedColormap(cols),
+              vmin=-0.5, vmax=len(cols) - 0.5, interpolation="nearest")
+    a1.legend(handles=[Patch(color=c, label=u) for u, c in zip(shown, cols)], fontsize=7, ncol=2,
+              loc="upper left", bbox_to_anchor=(0, -0.12), title="motion (n-p-q)")
+    ux, uy = sel[x].attrs.get("units", ""), sel[y].attrs.get("units", "")
+    for a in (a1, a2):
+        a.set_xlabel(f"{x} [{ux}]")
+        a.set_ylabel(f"{y} [{uy}]")
+    a1.set_title("motion class", fontsize=10)
+    if "lle" in sel:
+        L = sel["lle"].values
+        vm = float(np.nanmax(np.abs(L))) if np.isfinite(L).any() else 1.0
+        im = a2.imshow(L, origin="lower", extent=ext, aspect="auto", cmap="RdBu_r", vmin=-vm, vmax=vm,
+                       interpolation="nearest")
+        fig.colorbar(im, ax=a2, label="largest Lyapunov exponent [1/tau]")
+        a2.contour(xv, yv, L, levels=[0.0], colors="k", linewidths=0.6)
+    a2.set_title("largest Lyapunov exponent", fontsize=10)
+    fig.suptitle(ds.attrs.get("description", ""), fontsize=10)
+    return fig
+
+
+def diagnostics_panel(ds, n_periods_shown=20):
+    """Time history, phase portrait, Poincare map, FFT and correlation sum."""
+    import matplotlib.pyplot as plt
+
+    st = list(ds["state"].values)
+    xn, vn = st[0], st[1] if len(st) > 1 else st[0]
+    fig, ax = plt.subplots(2, 3, figsize=(13, 7.5), constrained_layout=True)
+    t = ds["t"].values
+    show = t >= t[-1] - n_periods_shown
+    ax[0, 0].plot(t[show], ds[xn].values[show], lw=0.8)
+    ax[0, 0].set_xlabel("t [forcing periods]")
+    ax[0, 0].set_ylabel(f"{xn} [{ds[xn].attrs['units']}]")
+    ax[0, 0].set_title("time history", fontsize=10)
+    ax[0, 1].plot(ds[xn].values, ds[vn].values, lw=0.5, color="0.3")
+    sec = ds["section"].values
+    ax[0, 1].scatter(sec[-64:, 0], sec[-64:, 1], s=12, color="#c0392b", zorder=3)
+    ax[0, 1].set_xlabel(f"{xn} [{ds[xn].attrs['units']}]")
+    ax[0, 1].set_ylabel(f"{vn} [{ds[vn].attrs['units']}]")
+    ax[0, 1].set_title("phase portrait", fontsize=10)
+    ax[0, 2].scatter(sec[:, 0], sec[:, 1], s=1.5, color="k", lw=0)
+    ax[0, 2].set_xlabel(xn)
+    ax[0, 2].set_ylabel(vn)
+    ax[0, 2].set_title(f"Poincare map ({len(sec)} periods)", fontsize=10)
+    f, A = ds["freq"].values, ds["amplitude"].values
+    ax[1, 0].semilogy(f[1:], np.maximum(A[1:], 1e-12), lw=0.8)
+    ax[1, 0].set_xlim(0, min(6, f[-1]))
+    ax[1, 0].set_xlabel("frequency / mesh frequency")
+    ax[1, 0].set_ylabel(f"amplitude of {xn}")
+    ax[1, 0].set_title("FFT amplitude spectrum", fontsize=10)
+    r, C = ds["corr_r"].values, ds["corr_C"].values
+    if np.isfinite(C).any() and (C > 0).any():
+        ax[1, 1].loglog(r[C > 0], C[C > 0], "o-", ms=3)
+    ax[1, 1].set_xlabel("r")
+    ax[1, 1].set_ylabel("C(r)")
+    ax[1, 1].set_title(f"correlation sum, d2 = {ds.attrs['correlation_dimension']:.3f}", fontsize=10)
+    ax[1, 2].axis("off")
+    lyap = ", ".join(f"{v:.4g}" for v in ds["lyapunov"].values)
+    pd = json.loads(ds.attrs["params"])
+    txt = (f"model {ds.attrs['model']}\nmotion: {ds.attrs['label']}\nLLE {ds.attrs['lle']:.4g} 1/tau\n"
+           f"Lyapunov spectrum (QR): {lyap}\ncorrelation dimension {ds.attrs['correlation_dimension']:.3f}\n"
+           + "\n".join(f"{k} = {pd[k]:g}" for k in ("w", "kc1", "D", "E", "Fm", "xi") if k in pd))
+    ax[1, 2].text(0.02, 0.98, txt, va="top", family="monospace", fontsize=9)
+    for a in ax.ravel()[:5]:
+        a.grid(alpha=0.25)
+    return fig
+
+
+def cell_trajectory(ds, i, j, periods=30, ax=None, samples_per_period=100):
+    """Trajectory from basin cell (row i, column j) with its attractor: the
+    programmatic path of the notebook's click handler. Returns (fig, info)."""
+    import matplotlib.pyplot as plt
+
+    from .explore import trajectory
+
+    base = np.asarray(json.loads(ds.attrs["base_state"]), float)
+    st = list(ds["state"].values)
+    x0 = base.copy()
+    x0[st.index(ds.attrs["x_state"])] = float(ds["x"][j])
+    x0[st.index(ds.attrs["y_state"])] = float(ds["y"][i])
+    lab = int(ds["label"].values[i, j])
+    tr = trajectory(ds.attrs["model"], json.loads(ds.attrs["params"]), x0, periods=periods,
+                    samples_per_period=samples_per_period)
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(5.5, 4.5), constrained_layout=True)
+    xs, vs = tr[st[0]].values, tr[st[1]].values
+    ax.plot(xs, vs, lw=0.6, color="0.4")
+    ax.scatter(tr["strobe"].values[:, 0], tr["strobe"].values[:, 1], s=10, color="k", zorder=3,
+               label="section points")
+    name = "diverged / unresolved"
+    if lab >= 0:
+        name = str(ds["att_label"].values[lab])
+        P = ds["att_points"].values[lab]
+        ax.scatter(P[:, 0], P[:, 1], s=70, color=PALETTE[lab % len(PALETTE)], edgecolor="k", zorder=4,
+                   label=f"attractor {name}")
+    ax.plot([x0[0]], [x0[1]], "r*", ms=12, label="initial state")
+    ax.legend(fontsize=8)
+    ax.set_xlabel(st[0])
+    ax.set_ylabel(st[1])
+    ax.set_title(f"cell ({i}, {j}): {name}", fontsize=10)
+    return ax.figure, dict(x0=x0, label=lab, attractor=name, trajectory=tr)
