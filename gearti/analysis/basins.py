@@ -174,7 +174,8 @@ def basin(model, params, x_axis, y_axis, base_state=None, *, steps_per_period=64
     x_axis, y_axis: ``(state_name, lo, hi, n)``; base_state: the other state
     components (default zeros). reuse: stride of the coarse lattice whose
     labels later members reuse (0: off; only for a 2-state model, whose
-    section is the whole grid plane). Returns an ``xarray.Dataset`` (see the
+    section is the whole grid plane, and a lattice of at least 64 nodes per
+    axis: a coarser one mislabels thin basin arms). Returns an ``xarray.Dataset`` (see the
     module docstring): ``label`` (y, x), ``settle_periods`` (y, x), the
     attractor table over ``attractor`` (``att_label``, ``att_n``, ``att_p``,
     ``att_q``, ``att_motion``, ``att_points`` (attractor, point, state),
@@ -226,7 +227,8 @@ def basin(model, params, x_axis, y_axis, base_state=None, *, steps_per_period=64
     # 3. early-stopping pass
     t0 = time.perf_counter()
     kw = dict(steps_per_period=steps_per_period, k_settle=k_settle, max_periods=max_periods, early_stop=early_stop)
-    use_grid = bool(reuse and early_stop and ns == 2 and reuse > 1 and min(nx, ny) >= 4 * reuse)
+    # the lattice must resolve the basins' structure itself: >= 64 nodes per axis
+    use_grid = bool(reuse and early_stop and ns == 2 and reuse > 1 and min(nx, ny) >= 64 * reuse)
     if use_grid:
         # pass A: the coarse lattice (every reuse-th cell); pass B: the rest,
         # reusing A's labels (basin-cell reuse, see run_basin_kernel)

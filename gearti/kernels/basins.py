@@ -67,7 +67,8 @@ def _build(model, N, max_events, diverge_at):
     nd = ti.types.ndarray()
     pc = _ensemble_pieces(model, 0, max_events)
     frhs, rk4, gk, rk, slow_step = pc["frhs"], pc["rk4"], pc["gk"], pc["rk"], pc["slow_step"]
-    primes = [int(v) for v in HASH_PRIMES]
+    p0 = int(HASH_PRIMES[0])
+    pr = [int(HASH_PRIMES[1 + i % (len(HASH_PRIMES) - 1)]) for i in range(ns)]  # per state, as cell_hash
 
     @ti.func
     def lookup(q, x, lo: ti.template(), ih: ti.template(), hkey: ti.template(), hval: ti.template()):
@@ -81,9 +82,9 @@ def _build(model, N, max_events, diverge_at):
                 c[i] = ti.cast(v, ti.i32)
         a = -1
         if ok == 1:
-            hh = ti.cast(q, ti.u32) * ti.u32(primes[0])
+            hh = ti.cast(q, ti.u32) * ti.u32(p0)
             for i in ti.static(range(ns)):
-                hh = hh ^ (ti.cast(c[i], ti.u32) * ti.u32(primes[1 + i % (len(primes) - 1)]))
+                hh = hh ^ (ti.cast(c[i], ti.u32) * ti.u32(pr[i]))
             mask = ti.cast(hval.shape[0] - 1, ti.u32)
             searching = 1
             for probe in range(MAX_PROBE):
