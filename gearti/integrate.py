@@ -356,7 +356,12 @@ def scipy_flow(model, params, x0, t_span, side0=None, rtol=1e-12, atol=1e-13,
             ev.terminal = True
             ev.direction = -sd[k]
             events.append(ev)
-        te = None if t_eval is None else t_eval[(t_eval >= t) & (t_eval <= t1)]
+        # after a restart at a crossing, a sample exactly at the crossing time
+        # was already taken by the previous segment
+        te = None
+        if t_eval is not None:
+            lo_ok = (t_eval >= t) if t == t0 else (t_eval > t)
+            te = t_eval[lo_ok & (t_eval <= t1)]
         sol = solve_ivp(fun, (t, t1), x, method=method, rtol=rtol, atol=atol, events=events or None,
                         t_eval=te, dense_output=False, max_step=max_step)
         if not sol.success:
