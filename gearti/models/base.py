@@ -120,6 +120,10 @@ class GearModel:
     aliases: dict = {}
     # (surface, direction) pairs counted as the p and q of an n-p-q label
     npq_surfaces: tuple = ()
+    # surfaces across which the field is continuous when no reset applies
+    # (None: all of them). A model whose force jumps at a switch (e.g. a
+    # damping force switched off at separation) lists only the others.
+    continuous_surfaces: tuple | None = None
 
     def __init__(self) -> None:
         self.ix = {p.name: i for i, p in enumerate(self.params)}

@@ -149,6 +149,9 @@ class MultiState003(GearModel):
     surfaces = ("X=+D", "X=-D")
     # Sigma_p: onsets of drive-side contact, Sigma_q: onsets of back-side contact
     npq_surfaces = ((0, -1), (1, -1))
+    # the contact force jumps by xi*V (times the friction factor) when the
+    # teeth separate, so the field is discontinuous at both surfaces
+    continuous_surfaces = ()
 
     def period(self, pdict):
         return 2.0 * math.pi / pdict["w"]

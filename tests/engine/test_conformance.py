@@ -85,7 +85,8 @@ def test_field_continuous_across_non_impact_surfaces(name):
     rng = np.random.default_rng(2)
     plist = list(m.pack(m.defaults()))
     c = m.terms(np_ops, 0.1, plist)
-    for k in range(m.n_surfaces):
+    surfaces = range(m.n_surfaces) if m.continuous_surfaces is None else m.continuous_surfaces
+    for k in surfaces:
         x = _sample_state(m, rng)
         # project x onto surface k along its gradient (surfaces are affine here)
         for _ in range(20):
