@@ -82,6 +82,7 @@ def _labels2d(ds, xname, yname, at):
     lab = npq_labels(sel)
     mo = sel["motion"].values
     lab = np.where(mo == 3, "chaotic", np.where(mo == 2, "quasi-periodic", np.where(mo == -1, "diverged", lab)))
+    lab = np.where(lab == "non-periodic", "unresolved", lab)
     return sel, lab
 
 
@@ -104,7 +105,7 @@ def regime_map(ds, x="w", y=None, at=None, max_labels=12):
     code = np.full(lab.shape, len(shown), int)
     for i, u in enumerate(shown):
         code[lab == u] = i
-    special = {"chaotic": "#000000", "diverged": "#7f7f7f", "quasi-periodic": "#8c564b", "non-periodic": "#c7c7c7"}
+    special = {"chaotic": "#000000", "diverged": "#7f7f7f", "quasi-periodic": "#8c564b", "unresolved": "#c7c7c7"}
     cols, k = [], 0
     for u in shown:
         if u in special:
@@ -118,7 +119,8 @@ def regime_map(ds, x="w", y=None, at=None, max_labels=12):
     ext = [xv[0], xv[-1], yv[0], yv[-1]]
     a1.imshow(code, origin="lower", extent=ext, aspect="auto", cmap=ListedColormap(cols),
               vmin=-0.5, vmax=len(cols) - 0.5, interpolation="nearest")
-    a1.legend(handles=[Patch(color=c, label=u) for u, c in zip(shown, cols)], fontsize=7, ncol=2,
+    names = list(shown) + (["other (more labels)"] if len(order) > len(shown) else [])
+    a1.legend(handles=[Patch(facecolor=c, edgecolor="0.5", label=u) for u, c in zip(names, cols)], fontsize=7, ncol=2,
               loc="upper left", bbox_to_anchor=(0, -0.12), title="motion (n-p-q)")
     ux, uy = sel[x].attrs.get("units", ""), sel[y].attrs.get("units", "")
     for a in (a1, a2):

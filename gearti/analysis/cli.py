@@ -62,9 +62,9 @@ def _write(ds, path):
     from ..physics.cli import write_dataset
 
     ds = ds.copy()
-    for v in ds.variables.values():  # netCDF3: no object strings, no bool attrs
-        if v.dtype.kind in "OU":
-            v.values = v.values.astype("S")
+    for k in list(ds.variables):  # netCDF3: fixed-width byte strings
+        if ds[k].dtype.kind in "OU":
+            ds[k] = ds[k].astype("S")
     return write_dataset(ds, path)
 
 
