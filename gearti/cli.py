@@ -45,13 +45,17 @@ def cmd_run(a):
     return 0
 
 
-def _plot(ds, png, color_by, axis, at):
+def _plot(ds, png, color_by, axis, at, branches=None):
     import matplotlib
 
     matplotlib.use("Agg")  # files only, no display needed
     from .plot import bifurcation_diagram
 
     fig = bifurcation_diagram(ds, axis=axis, at=at, color_by=color_by)
+    if branches is not None:  # continued branches (gearti continue) over the diagram
+        from .continuation.plot import overlay_branches
+
+        overlay_branches(fig.axes[0], branches)
     fig.savefig(png, dpi=150)
 
 
@@ -60,7 +64,12 @@ def cmd_plot(a):
 
     ds = open_archive(a.archive)
     png = Path(a.output) if a.output else Path(a.archive).with_suffix(".png")
-    _plot(ds, png, a.color_by, a.axis, _at(a.at))
+    br = None
+    if not a.no_branches:  # the archive's complete continuation group, if any
+        from .continuation.plot import archive_branches
+
+        br = archive_branches(a.archive, axis=a.axis or ds.attrs["axes"][0])
+    _plot(ds, png, a.color_by, a.axis, _at(a.at), branches=br)
     print(f"figure: {png}")
     return 0
 
@@ -143,6 +152,7 @@ def build_parser():
     p.add_argument("--color-by", choices=["sweep", "npq"], default="sweep")
     p.add_argument("--axis", help="swept axis on the x axis (default: the first)")
     p.add_argument("--at", action="append", help="NAME=VALUE for the other axes (nearest value)")
+    p.add_argument("--no-branches", action="store_true", help="do not overlay the archive's continued branches")
     p.set_defaults(func=cmd_plot)
 
     m = sub.add_parser("models", help="list registered models")

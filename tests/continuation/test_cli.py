@@ -1,0 +1,255 @@
+"""``gearti continue ARCHIVE`` (issue 4, item 5), the plot overlay and the
+notebook (item 6).
+
+One small follow-mode sweep (seed 000 lubricated setting, kappa = 0.18, w in
+[0.52, 0.74]: the 1-0-0 attractor going up, 1-1-1 coming down, both on the
+one branch that folds at SN1 / SN2) is continued once through the command
+line; the tests check the result against independent data: the sweep's own
+attractor section points, a direct ``continue_orbit`` call, the archive it
+was stored in, and the figure.
+"""
+import csv
+import io
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+import zarr
+
+from gearti.cli import main
+from gearti.continuation import shoot
+from gearti.continuation.cli import read_continuation, sweep_attractors
+from gearti.spec import parse_spec
+from gearti.store import open_archive
+from gearti.sweep import run_sweep
+
+from .conftest import NSTEPS
+
+ROOT = Path(__file__).resolve().parents[2]
+LO, HI = 0.52, 0.74
+SPEC = f"""
+[sweep]
+model = "spur000"
+description = "continuation CLI test sweep"
+[params]
+D = 0.2
+Fm = 0.1
+E = 0.2
+xi = 0.05
+kappa = 0.18
+[axes.w]
+linspace = [{LO}, {HI}, 12]
+[initial]
+mode = "follow"
+start = [[0.3, 0.0], [1.0, 1.0]]
+directions = ["up", "down"]
+[integration]
+steps_per_period = 512
+transient = 200
+record = 8
+[analysis]
+max_period = 4
+[output]
+chunk = 6
+"""
+
+
+def _files(d):
+    return sorted(str(p.relative_to(d)) for p in Path(d).rglob("*"))
+
+
+@pytest.fixture(scope="module")
+def sweep_dir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("contcli")
+    run_sweep(parse_spec(SPEC), str(d / "s.zarr"), progress=False)
+    return d
+
+
+@pytest.fixture(scope="module")
+def continued(sweep_dir, tflow):
+    """The sweep archive after ``gearti continue`` (the CLI, in-process)."""
+    d = sweep_dir / "run"
+    shutil.copytree(sweep_dir / "s.zarr", d / "s.zarr")
+    rc = main(["continue", str(d / "s.zarr"), "--steps", str(NSTEPS), "--no-progress"])
+    assert rc == 0
+    return d
+
+
+@pytest.fixture(scope="module")
+def bds(continued):
+    ds = read_continuation(continued / "s.zarr")
+    assert ds is not None
+    return ds
+
+
+def test_outputs_written(continued, bds, capsys):
+    arc = continued / "s.zarr"
+    assert (continued / "s_continuation.csv").exists() and (continued / "s_continuation.md").exists()
+    g = zarr.open_group(str(arc), path="continuation", mode="r")
+    assert g.attrs["complete"] is True
+    src = open_archive(arc)  # the sweep itself still opens, unchanged
+    assert bds.attrs["source_content_hash"] == src.attrs["content_hash"]
+    assert bds.attrs["parameter"] == "w" and int(bds.attrs["steps_per_period"]) == NSTEPS
+    # the Markdown file is the same table as the CSV
+    rows = list(csv.DictReader(io.StringIO((continued / "s_continuation.csv").read_text())))
+    md = (continued / "s_continuation.md").read_text()
+    assert len(md.strip().splitlines()) == len(rows) + 2
+    for r in rows:
+        assert f"| {r['name']} | {r['type']} | {r['w']} |" in md
+    assert sorted(r["name"] for r in rows) == sorted(str(n) for n in bds.sp_name.values)
+
+
+def test_seeds_deduplicated(bds, sweep_dir):
+    """Both the 1-0-0 (up) and the 1-1-1 (down) attractors of the sweep lie
+    on the one folded branch: one seed is continued (two directions), the
+    other attractor runs are recognised as on it."""
+    _, _, _, _, items = sweep_attractors(open_archive(sweep_dir / "s.zarr"), max_period=4)
+    labels = {f"{it['n']}-{it['p']}-{it['q']}" for it in items}
+    assert {"1-0-0", "1-1-1"} <= labels
+    import json
+
+    info = json.loads(bds.attrs["seeds"])
+    assert info["started"] == 1 and info["near"] + info["on_branch"] >= 1 and info["failed"] == 0
+    assert bds.sizes["branch"] == 2 and set(bds.period.values) == {1}
+    lam = bds.param.values
+    assert np.nanmin(lam) <= LO and np.nanmax(lam) >= HI  # both directions, across the swept range
+
+
+def test_branch_through_sweep_attractors(bds, sweep_dir, tflow):
+    """Every periodic attractor the sweep found (its own integrator, 512 RK4
+    steps, after a 200-period transient) is a section point of the stored
+    branch at its swept w: the branch state interpolated there, corrected at
+    that fixed w, matches the sweep's attractor point."""
+    src = open_archive(sweep_dir / "s.zarr")
+    model, _, base, lam, items = sweep_attractors(src, max_period=4)
+    assert len(items) >= 15
+    worst = 0.0
+    for it in items:
+        w = lam[it["i"]]
+        best = np.inf
+        for b in bds.branch.values:
+            k, n = int(bds.n_points[b]), int(bds.period[b])
+            if n != it["n"]:
+                continue
+            pl = bds.param.values[b, :k]
+            sec = bds.section.values[b, :k, :n]
+            for j in np.nonzero((pl[:-1] - w) * (pl[1:] - w) <= 0)[0]:
+                th = 0.0 if pl[j + 1] == pl[j] else (w - pl[j]) / (pl[j + 1] - pl[j])
+                guess = sec[j, -1] + th * (sec[j + 1, -1] - sec[j, -1])
+                o = shoot(tflow, guess, {**base, "w": w}, n=n, extrema=False)
+                best = min(best, float(np.min(np.linalg.norm(o.strobe - it["state"][None], axis=1))))
+        worst = max(worst, best)
+        assert best < 1e-5, (it, best)
+    assert worst < 1e-5
+
+
+def test_table_matches_direct_continuation(continued, bds, branch_k02):
+    """The SN / GR rows of the exported table equal the special points of a
+    direct continue_orbit call from 1-0-0 at w = 0.5 (conftest) inside the
+    swept range, to 1e-8."""
+    rows = list(csv.DictReader(io.StringIO((continued / "s_continuation.csv").read_text())))
+    ref = [(sp.kind, sp.param) for sp in branch_k02.special if LO <= sp.param <= HI and sp.kind in ("SN", "GR")]
+    got = [(r["type"], float(r["w"])) for r in rows if r["type"] in ("SN", "GR")]
+    assert len(ref) == 4 and len(got) == len(ref)  # GR1, SN1, GR2, SN2 of seed 000's Table 4
+    for kind, w in ref:
+        assert min(abs(w - g) for k, g in got if k == kind) < 1e-8, (kind, w, got)
+    lo, hi, w = bds.sp_param_lo.values, bds.sp_param_hi.values, bds.sp_param.values
+    assert np.all((lo - 1e-12 <= w) & (w <= hi + 1e-12))  # each inside its bracket
+    for r in rows:  # SN with multiplier +1, brackets of at most 1e-8
+        assert float(r["w_hi"]) - float(r["w_lo"]) < 1e-8
+        if r["type"] == "SN":
+            assert abs(float(r["lambda_max"]) - 1.0) < 1e-6
+
+
+def test_overlay_figure(continued, bds):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from gearti.continuation.plot import archive_branches, overlay_branches
+    from gearti.plot import bifurcation_diagram
+
+    arc = continued / "s.zarr"
+    fig = bifurcation_diagram(open_archive(arc))
+    art = overlay_branches(fig.axes[0], archive_branches(arc, axis="w"))
+    styles = {ln.get_linestyle() for ln in art["lines"]}
+    assert styles == {"-", "--"}  # stable solid, unstable dashed
+    assert sorted(t.get_text() for t in art["texts"]) == sorted(str(n) for n in bds.sp_name.values)
+    # every stable line point is a stable branch point of the Dataset
+    st = bds.stable.values == 1
+    pts = set(zip(bds.param.values[st].round(12), bds.section.values[..., 0, 0][st].round(12)))
+    for ln in art["lines"]:
+        if ln.get_linestyle() == "-":
+            x, y = ln.get_data()
+            assert (round(float(x[0]), 12), round(float(y[0]), 12)) in pts
+    assert archive_branches(arc, axis="E") is None  # a different parameter: no overlay
+    # gearti plot: with and without the overlay
+    a, b = continued / "with.png", continued / "without.png"
+    assert main(["plot", str(arc), "-o", str(a)]) == 0
+    assert main(["plot", str(arc), "-o", str(b), "--no-branches"]) == 0
+    assert a.stat().st_size > 0 and b.stat().st_size > 0 and a.read_bytes() != b.read_bytes()
+
+
+def test_incomplete_group_not_used(continued, tmp_path):
+    arc = tmp_path / "s.zarr"
+    shutil.copytree(continued / "s.zarr", arc)
+    zarr.open_group(str(arc), path="continuation", mode="r+").attrs["complete"] = False
+    assert read_continuation(arc) is None
+    from gearti.continuation.plot import archive_branches
+
+    assert archive_branches(arc) is None
+
+
+def _bad(tmp_path, sweep_dir, edit=None):
+    d = tmp_path / "bad"
+    shutil.copytree(sweep_dir / "s.zarr", d / "s.zarr")
+    if edit:
+        edit(d / "s.zarr")
+    return d
+
+
+@pytest.mark.parametrize("case", ["incomplete", "no_periodic", "param", "bounds", "max_period", "missing"])
+def test_cli_errors_write_nothing(case, tmp_path, sweep_dir, capsys):
+    def incomplete(p):
+        zarr.open_group(str(p), mode="r+").attrs["complete"] = False
+
+    def no_periodic(p):
+        g = zarr.open_group(str(p), mode="r+")
+        g["att_motion"][...] = np.where(np.asarray(g["att_motion"][...]) == 1, 3, g["att_motion"][...])
+
+    edit = {"incomplete": incomplete, "no_periodic": no_periodic}.get(case)
+    d = _bad(tmp_path, sweep_dir, edit)
+    arc = d / "s.zarr"
+    extra = {"param": ["--param", "E"], "bounds": ["--bounds", "1.5", "2.0"], "max_period": ["--max-period", "0"]}
+    target = str(d / "nothing.zarr") if case == "missing" else str(arc)
+    before = _files(d)
+    capsys.readouterr()
+    rc = main(["continue", target, "--steps", str(NSTEPS), "--no-progress", *extra.get(case, [])])
+    err = capsys.readouterr().err
+    assert rc == 2 and "gearti: error:" in err
+    expect = {"incomplete": "incomplete", "no_periodic": "no periodic attractor", "param": "not a swept axis",
+              "bounds": "do not meet", "max_period": "max-period", "missing": "no archive"}[case]
+    assert expect in err
+    assert _files(d) == before  # nothing written: no group, no tables
+
+
+def test_notebook_runs(continued, tmp_path, monkeypatch):
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    nb = nbformat.read(ROOT / "notebooks" / "04_continuation.ipynb", as_version=4)
+    shutil.copytree(continued / "s.zarr", tmp_path / "s.zarr")
+    monkeypatch.setenv("GEARTI_SMALL", "1")
+    monkeypatch.setenv("GEARTI_NB_ARCHIVE", str(tmp_path / "s.zarr"))  # skip the notebook's own sweep
+    monkeypatch.setenv("GEARTI_TEST_CONT_STEPS", str(NSTEPS))
+    monkeypatch.delenv("MPLBACKEND", raising=False)
+    client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
+                                     resources={"metadata": {"path": str(tmp_path)}})
+    client.execute()
+    outs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
+    errors = [f"{o['ename']}: {o['evalue']}" for o in outs if o.get("output_type") == "error"]
+    assert not errors
+    assert len([o for o in outs if "image/png" in o.get("data", {})]) >= 2  # branches and an orbit
+    text = "".join(o.get("text", "") for o in outs if o.get("output_type") == "stream")
+    text += "".join(o.get("data", {}).get("text/markdown", "") for o in outs)
+    assert "SN1" in text and "GR1" in text
+    assert read_continuation(tmp_path / "s.zarr") is not None
