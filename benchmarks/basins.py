@@ -9,7 +9,8 @@ section plane (X, V) in [-1.5, 1.5]^2 with :func:`gearti.analysis.basins.basin`.
 
 Reports wall time (discovery + early-stopping kernel + resolution) and
 member-steps/s (RK4 grid steps of the kernel pass / its wall time) with
-early stopping on (n x n cells) and off (every member runs the fixed
+early stopping on (n x n cells; the default recurrence + basin-cell reuse, and
+recurrence only) and off (every member runs the fixed
 horizon ``max_periods``; measured on an ``--off-n`` square grid, wall time
 scaled to n x n by the member count, since a fixed horizon costs the same
 per member). The kernels are compiled (warm-up) before timing. Writes
@@ -34,9 +35,9 @@ from gearti.analysis.basins import basin  # noqa: E402
 PARAMS = dict(kappa=0.18, D=0.2, Fm=0.1, E=0.2, xi=0.05)
 
 
-def run(n, w, early_stop, max_periods):
+def run(n, w, early_stop, max_periods, reuse=4):
     ds = basin("spur000", dict(PARAMS, w=w), ("X", -1.5, 1.5, n), ("V", -1.5, 1.5, n), early_stop=early_stop,
-               max_periods=max_periods)
+               max_periods=max_periods, reuse=reuse)
     st = json.loads(ds.attrs["stats"])
     fr = {str(ds["att_label"].values[a]): [float(ds["fraction"][a]), float(ds["fraction_err"][a])]
           for a in range(ds.sizes["attractor"])}
@@ -54,6 +55,8 @@ def main():
     ap.add_argument("--off-n", type=int, default=250)
     ap.add_argument("--w", type=float, default=0.6)
     ap.add_argument("--max-periods", type=int, default=300)
+    ap.add_argument("--recurrence-only-n", type=int, default=1000,
+                    help="grid of the early-stopping run without basin-cell reuse (0: skip)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "basins.json"))
     a = ap.parse_args()
     load0 = os.getloadavg()
@@ -63,6 +66,13 @@ def main():
     on, ds = run(a.n, a.w, True, a.max_periods)
     print(f"early stopping ON  {a.n}x{a.n}: wall {on['wall_s']:.1f} s (kernel {on['kernel_s']:.1f} s), "
           f"{on['member_steps_per_s'] / 1e6:.2f} M member-steps/s, mean settle {on['mean_settle_periods']:.1f} periods")
+    rec = None
+    if a.recurrence_only_n:
+        rec, ds_rec = run(a.recurrence_only_n, a.w, True, a.max_periods, reuse=0)
+        if a.recurrence_only_n == a.n:
+            rec["label_agreement_with_on"] = float((ds_rec["label"].values == ds["label"].values).mean())
+        print(f"early stopping ON, recurrence only {a.recurrence_only_n}^2: wall {rec['wall_s']:.1f} s, "
+              f"{rec['member_steps_per_s'] / 1e6:.2f} M member-steps/s, mean settle {rec['mean_settle_periods']:.1f}")
     off, ds_off = run(a.off_n, a.w, False, a.max_periods)
     scale = (a.n / a.off_n) ** 2
     off["wall_s_scaled_to_n"] = off["discovery_s"] + off["kernel_s"] * scale
@@ -78,7 +88,7 @@ def main():
                             loadavg_start=load0, loadavg_end=os.getloadavg()),
                problem=dict(model="spur000", params=dict(PARAMS, w=a.w), plane="X, V in [-1.5, 1.5]^2",
                             steps_per_period=64, max_periods=a.max_periods),
-               warmup_s=warm, early_stop_on=on, early_stop_off=off,
+               warmup_s=warm, early_stop_on=on, early_stop_on_recurrence_only=rec, early_stop_off=off,
                speedup_kernel=off["wall_s_scaled_to_n"] / on["wall_s"])
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     Path(a.out).write_text(json.dumps(out, indent=2))
