@@ -286,7 +286,7 @@ def continue_archive(archive, param=None, max_period: int = 4, steps: int = 2048
                         if new:
                             info["started"] += 1
                         for b in new:
-                            b.origin = (b.origin + (f" ({it['sweep']})" if it["sweep"] else ""))[:64]
+                            b.origin = (b.origin + (f" (sweep {it['sweep']})" if it["sweep"] else ""))[:64]
                         branches += new
                         report(new)
                         frontier = new
