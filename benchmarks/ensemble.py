@@ -314,7 +314,9 @@ def main(argv=None):
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "ensemble.json"))
     a = ap.parse_args(argv)
     if a.cold:
-        os.environ["TI_OFFLINE_CACHE"] = "0"  # read by ti.init (taichi is started lazily, on the first run)
+        # read when taichi is started (lazily, on the first run)
+        os.environ["GEARTI_TI_CACHE"] = "0"
+        os.environ["TI_OFFLINE_CACHE"] = "0"
     model = get_model(MODEL)
     if a.quick:
         npts, per, scheme = 50, 40, Scheme(steps_per_period=128, transient=20, record=8)

@@ -13,23 +13,33 @@ iteration (one CPU task) integrates a whole group:
   ``if``), which LLVM's SLP vectorizer packs into SIMD instructions;
 * only the lanes whose hull test fails are spilled to a small per-group
   scratch buffer and sent, one by one, to the scalar crossing path;
-* the scalar crossing path is the one of :mod:`gearti.integrate`, with three
-  cost cuts that do not change its result beyond rounding: the first trial
-  step reuses the fast path's trial step (tabulated terms) instead of
-  recomputing it with direct ``terms`` calls; step-end terms come from the
-  table; the root of the Hermite cubic in its bracket is found by Newton from
-  the regula-falsi point, safeguarded by bisection (instead of 40
-  bisections; same root to ~1e-15), and the
-  Newton refinement on the true RK4 sub-step stops once its update is below
-  ``1e-14`` of the step (the remaining fixed iterations of the reference
-  would move the crossing by rounding only) and keeps the sub-step it
-  already has instead of recomputing it; an update below ``1e-11`` of the
-  step (without tangents) is applied to the sub-step end to first order,
+* the scalar crossing path is the one of :mod:`gearti.integrate` with cost
+  cuts that change its result by rounding only: (1) the first trial step
+  is the fast path's (tabulated terms) instead of a recomputation with
+  direct ``terms`` calls, and step-end terms come from the table; (2) a
+  surface whose Bezier hull is on its side skips the cubic search; (3) the
+  root of the Hermite cubic in its bracket is found by Newton from the
+  regula-falsi point, safeguarded by bisection, instead of 40 bisections
+  (same root to ~1e-15); (4) the Newton refinement on the true RK4 sub-step
+  stops once its update is below ``1e-14`` of the step, keeping the
+  sub-step it has instead of recomputing it, and (without tangents) an
+  update below ``1e-11`` of the step is applied to first order,
   ``x(s + ds) = x(s) + ds f(x(s))``, instead of one more sub-step (the
-  neglected term is ~``ds (|ds| + (lambda h)^4 / 24)``, at rounding level for
-  the step sizes in use). A lane whose hull test passes in the crossing
-  path skips the cubic search. ``exact=True`` uses the scalar
-  crossing path of :mod:`gearti.kernels.ensemble` unchanged instead.
+  neglected term is ~``ds (|ds| + (lambda h)^4 / 24)``). ``exact=True``
+  uses the crossing path of :mod:`gearti.kernels.ensemble` unchanged.
+
+Results agree with :func:`~gearti.kernels.ensemble.run_ensemble` to
+~1e-14 on regular members; chaotic members separate at the rate of their
+largest Lyapunov exponent, as they do for any rounding-level change.
+
+Costs: the lane block is unrolled ``L`` times, so a kernel takes longer to
+compile (about 20 s for ``L = 8``, 60 s for ``L = 16``, against about 9 s
+for the scalar kernel, on 2 busy cores; Taichi's offline cache keeps it
+across processes), one per (model, steps_per_period, transient, record,
+tangent, max_events). Throughput: see ``benchmarks/ensemble.py``; with
+event location on, the scalar crossing path (a handful of direct ``terms``
+evaluations and RK4 sub-steps per crossing, about 2 crossings per member
+and period in the seed 000 sweep) dominates the time.
 
 The model-dependent ``ti.func`` pieces (right-hand side, RK4 stage block,
 surfaces, terms) are the ones that :mod:`gearti.kernels.ensemble` builds;
@@ -50,7 +60,7 @@ from . import ensemble as _ens
 
 __all__ = ["run_ensemble_lanes", "group_members", "DEFAULT_LANES"]
 
-DEFAULT_LANES = 16
+DEFAULT_LANES = 8
 ROOT_ITERS = 12  # safeguarded Newton iterations on the Hermite cubic (in its bracket)
 NEWTON_STOP = 1e-14  # true-step Newton stops below this fraction of the step
 NEWTON_EXTRAP = 1e-11  # below this, the last Newton update moves the sub-step end to first order
