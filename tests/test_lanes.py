@@ -47,6 +47,10 @@ def test_lanes_match_run_ensemble_with_crossings():
     np.testing.assert_array_equal(a["side_final"], b["side_final"])
     for k in ("strobe", "xmin", "xmax", "x_final"):
         np.testing.assert_allclose(b[k], a[k], rtol=0, atol=1e-10, err_msg=k)
+    # the unchanged scalar crossing path of the ensemble kernel inside the lane layout
+    c = run_ensemble_lanes(m, P, x0, s, point_index=pi, lanes=4, exact=True)
+    np.testing.assert_array_equal(a["crossings"], c["crossings"])
+    np.testing.assert_allclose(c["strobe"], a["strobe"], rtol=0, atol=1e-10)
 
 
 @pytest.mark.slow
