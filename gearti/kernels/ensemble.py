@@ -365,8 +365,12 @@ def _build(model, N, M, ntr, ntan, locate, max_events, diverge_at):
     return run
 
 
+LANES_AUTO_MIN_PER_POINT = 8
+LANES_AUTO_MIN_STEPS = 2e9
+
+
 def run_ensemble(model, P: np.ndarray, x0: np.ndarray, scheme, point_index: np.ndarray | None = None,
-                 side0: np.ndarray | None = None) -> dict:
+                 side0: np.ndarray | None = None, lanes="auto") -> dict:
     """Integrate an ensemble with the Taichi kernel.
 
     P: (npts, n_params) packed parameters; x0: (nmem, n_state) initial
@@ -375,6 +379,12 @@ def run_ensemble(model, P: np.ndarray, x0: np.ndarray, scheme, point_index: np.n
     record, n_state), ``crossings`` (nmem, record, n_surfaces, 2), ``xmin``,
     ``xmax``, ``flag``, ``lle`` (if scheme.tangent), ``monodromy`` (if
     scheme.tangent == n_state), ``x_final``, ``side_final``.
+
+    lanes: "auto" hands large event-located ensembles with at least 8
+    members per parameter point (and 2e9 member-steps, enough to repay its
+    20-30 s first compile) to the lane-vectorised kernel
+    :func:`gearti.kernels.lanes.run_ensemble_lanes` (same results to
+    rounding, ~3x faster); an int forces that lane count, 0/False disables.
     """
     P = np.ascontiguousarray(P, dtype=np.float64).reshape(-1, model.n_params)
     x0 = np.ascontiguousarray(x0, dtype=np.float64).reshape(-1, model.n_state)
@@ -384,6 +394,16 @@ def run_ensemble(model, P: np.ndarray, x0: np.ndarray, scheme, point_index: np.n
             raise ValueError("without point_index, P and x0 must have the same number of rows")
         point_index = np.arange(nmem)
     point_index = np.ascontiguousarray(point_index, dtype=np.int32)
+    if lanes and scheme.locate and nmem:
+        L = lanes
+        if lanes == "auto":
+            per_point = nmem / max(len(np.unique(point_index)), 1)
+            steps = nmem * scheme.steps_per_period * (scheme.transient + scheme.record)
+            L = 8 if (per_point >= LANES_AUTO_MIN_PER_POINT and steps >= LANES_AUTO_MIN_STEPS) else 0
+        if L:
+            from .lanes import run_ensemble_lanes
+
+            return run_ensemble_lanes(model, P, x0, scheme, point_index, side0, lanes=int(L))
     if side0 is None:
         side0 = model.initial_side(tuple(x0.T), [P[point_index, i] for i in range(model.n_params)]).T
     side0 = np.ascontiguousarray(side0, dtype=np.float64).reshape(nmem, model.n_surfaces)
