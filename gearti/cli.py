@@ -68,7 +68,7 @@ def cmd_plot(a):
     if not a.no_branches:  # the archive's complete continuation group, if any
         from .continuation.plot import archive_branches
 
-        br = archive_branches(a.archive, axis=a.axis or ds.attrs["axes"][0])
+        br = archive_branches(a.archive, axis=a.axis or ds.attrs["axes"][0], sweep=ds, at=_at(a.at))
     _plot(ds, png, a.color_by, a.axis, _at(a.at), branches=br)
     print(f"figure: {png}")
     return 0

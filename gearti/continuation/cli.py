@@ -10,7 +10,7 @@ table as CSV and Markdown.
    into runs (same follow direction, attractor slot and n-p-q label at
    consecutive parameter values); the middle of each run and every
    ``seed_stride``-th point of it are kept (many parameter points share a
-   branch).
+   branch), runs starting at the lowest parameter first.
 2. Seeds are taken in order; one lying near a computed branch (same period,
    its section state within ``near_tol`` of the branch's interpolated section
    points at that parameter) is skipped at once; any other is shot at its
@@ -132,8 +132,11 @@ def select_seeds(items, stride: int = 10):
     """A subset of ``items`` (from :func:`sweep_attractors`): the items are
     cut into runs of the same follow direction, attractor slot and n-p-q
     at consecutive axis indices; the middle of each run and every
-    ``stride``-th point of it are kept. Longer runs first (the main
-    branches), each run's middle before its other points."""
+    ``stride``-th point of it are kept. Runs starting at the lowest
+    parameter first (longer first among those), so the branch through the
+    low end of the sweep is computed, and its points named, first (seed
+    000's naming along the main branch); each run's middle before its other
+    points."""
     key = lambda it: (str(it["sweep"]), it["k"], it["n"], it["p"], it["q"])  # noqa: E731
     groups: dict = {}
     for it in items:
@@ -149,7 +152,7 @@ def select_seeds(items, stride: int = 10):
                 runs.append(run)
                 run = [it]
         runs.append(run)
-    runs.sort(key=lambda r: (-len(r), r[0]["n"], r[0]["i"]))
+    runs.sort(key=lambda r: (r[0]["i"], -len(r), r[0]["n"]))
     firsts, rest = [], []
     for r in runs:
         mid = len(r) // 2

@@ -15,22 +15,36 @@ MARKERS = {"SN": ("o", "#f1c40f"), "PD": ("s", "#27ae60"), "NS": ("D", "#8e44ad"
 LINE = "0.1"
 
 
-def archive_branches(archive, axis=None):
+def archive_branches(archive, axis=None, sweep=None, at=None):
     """The complete ``continuation`` group of a sweep archive when its
-    parameter is ``axis`` (any, if None), else None."""
+    parameter is ``axis`` (any, if None) and, given the ``sweep`` Dataset,
+    it was continued at the values the diagram shows for the other swept
+    axes (``at``, nearest; default their first values); else None."""
+    import json
+
     from .cli import read_continuation
 
     br = read_continuation(archive)
     if br is None or int(br.sizes.get("branch", 0)) == 0:
         return None
-    if axis is not None and br.attrs.get("parameter") != axis:
-        try:
-            from gearti.models import get_model
+    try:
+        from gearti.models import get_model
 
-            if get_model(br.attrs["model"]).canonical(axis) != br.attrs.get("parameter"):
+        model = get_model(br.attrs["model"])
+    except Exception:
+        return None
+    if axis is not None and model.canonical(axis) != model.canonical(str(br.attrs.get("parameter"))):
+        return None
+    if sweep is not None:
+        fixed = json.loads(br.attrs.get("fixed_params", "{}"))
+        axes = sweep.attrs.get("axes", [])
+        axes = json.loads(axes) if isinstance(axes, str) else list(axes)
+        for k in axes:
+            if model.canonical(k) == model.canonical(str(br.attrs.get("parameter"))):
+                continue
+            v = float(sweep[k].sel({k: (at or {}).get(k, float(sweep[k].values[0]))}, method="nearest"))
+            if model.canonical(k) in fixed and abs(fixed[model.canonical(k)] - v) > 1e-12 * max(1.0, abs(v)):
                 return None
-        except Exception:
-            return None
     return br
 
 

@@ -154,6 +154,14 @@ def test_table_matches_direct_continuation(continued, bds, branch_k02):
     assert len(ref) == 4 and len(got) == len(ref)  # GR1, SN1, GR2, SN2 of seed 000's Table 4
     for kind, w in ref:
         assert min(abs(w - g) for k, g in got if k == kind) < 1e-8, (kind, w, got)
+    # named as along the main branch from low w (seed 000 Table 4: GR1, SN1, GR2, SN2)
+    from gearti.continuation import bifurcation_table
+
+    ref_rows = list(csv.DictReader(io.StringIO(bifurcation_table([branch_k02], fmt="csv"))))
+    for r in rows:
+        near = min((q for q in ref_rows if q["type"] == r["type"]), key=lambda q: abs(float(q["w"]) - float(r["w"])))
+        assert near["name"] == r["name"]
+    assert [r["name"] for r in rows] == ["GR1", "SN1", "GR2", "SN2"]
     lo, hi, w = bds.sp_param_lo.values, bds.sp_param_hi.values, bds.sp_param.values
     assert np.all((lo - 1e-12 <= w) & (w <= hi + 1e-12))  # each inside its bracket
     for r in rows:  # SN with multiplier +1, brackets of at most 1e-8
@@ -183,6 +191,11 @@ def test_overlay_figure(continued, bds):
             x, y = ln.get_data()
             assert (round(float(x[0]), 12), round(float(y[0]), 12)) in pts
     assert archive_branches(arc, axis="E") is None  # a different parameter: no overlay
+    import xarray as xr  # a w x E sweep: overlay only at the E the branches were continued at (0.2)
+
+    two = xr.Dataset(coords={"w": [LO, HI], "E": [0.2, 0.3]}, attrs={"axes": ["w", "E"]})
+    assert archive_branches(arc, "w", sweep=two) is not None
+    assert archive_branches(arc, "w", sweep=two, at={"E": 0.3}) is None
     # gearti plot: with and without the overlay
     a, b = continued / "with.png", continued / "without.png"
     assert main(["plot", str(arc), "-o", str(a)]) == 0
