@@ -48,7 +48,7 @@ def basin_map(ds, ax=None, points=True, title=None):
         lab = str(ds["att_label"].values[a])
         f, e = float(ds["fraction"][a]), float(ds["fraction_err"][a])
         handles.append(Patch(color=PALETTE[a % len(PALETTE)], label=f"{lab}: {f:.3f} +- {e:.3f}"))
-        if points:
+        if points and ds.attrs.get("x_kind", "state") == "state" and ds.attrs.get("y_kind", "state") == "state":
             P = ds["att_points"].values[a]
             xi = list(ds["state"].values).index(ds.attrs["x_state"])
             yi = list(ds["state"].values).index(ds.attrs["y_state"])
@@ -59,11 +59,13 @@ def basin_map(ds, ax=None, points=True, title=None):
     handles.append(Patch(color=DIVERGED, label=f"diverged / unresolved: {f:.3f} +- {e:.3f}"))
     ax.legend(handles=handles, fontsize=8, loc="upper right", framealpha=0.85, title="attractor: basin fraction")
     ux, uy = ds["x"].attrs.get("units", ""), ds["y"].attrs.get("units", "")
-    ax.set_xlabel(f"{ds.attrs['x_state']} at the section [{ux}]")
-    ax.set_ylabel(f"{ds.attrs['y_state']} at the section [{uy}]")
+    where = {"state": " at the section", "param": ""}
+    ax.set_xlabel(f"{ds.attrs['x_state']}{where[ds.attrs.get('x_kind', 'state')]} [{ux}]")
+    ax.set_ylabel(f"{ds.attrs['y_state']}{where[ds.attrs.get('y_kind', 'state')]} [{uy}]")
     if title is None:
         pd = json.loads(ds.attrs["params"])
-        keep = {k: pd[k] for k in ("w", "kc1", "D", "E", "Fm", "xi") if k in pd}
+        swept = {ds.attrs["x_state"], ds.attrs["y_state"]}
+        keep = {k: pd[k] for k in ("w", "kc1", "D", "E", "Fm", "xi") if k in pd and k not in swept}
         title = f"{ds.attrs['model']} basins, " + ", ".join(f"{k}={v:g}" for k, v in keep.items())
     ax.set_title(title, fontsize=10)
     return fig

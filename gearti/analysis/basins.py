@@ -52,13 +52,15 @@ def _stencil(ns, r=1):
     return np.stack([a.ravel() for a in g], axis=-1)
 
 
-def build_table(points_by_attractor, cell, lo, point=0, neighbours=1, load=0.25):
+def build_table(points_by_attractor, cell, lo, point=0, neighbours=1, load=0.25, owners=None):
     """Hash table of section cells -> attractor index.
 
     points_by_attractor: list of (m_a, ns) arrays of section points. Each
     point marks its cell and the ``(2 neighbours + 1)**ns`` block around it.
-    A cell claimed by two attractors keeps the first (the count of such
-    clashes is returned in ``clashes``).
+    owners: the attractor index of each entry (default 0, 1, ...); point:
+    the parameter-point index of the table, or one per entry (tables of
+    several parameter points in one). A cell claimed by two attractors
+    keeps the first (the count of such clashes is returned in ``clashes``).
     """
     from ..kernels.basins import EMPTY, MAX_PROBE, cell_hash, cell_index
 
@@ -66,8 +68,11 @@ def build_table(points_by_attractor, cell, lo, point=0, neighbours=1, load=0.25)
     h = np.broadcast_to(np.asarray(cell, float), (ns,))
     inv_h = 1.0 / h
     st = _stencil(ns, neighbours)
-    cells, owner = [], []
-    for a, pts in enumerate(points_by_attractor):
+    n_e = len(points_by_attractor)
+    owners = list(range(n_e)) if owners is None else list(owners)
+    pts_of = list(np.broadcast_to(np.asarray(point), (n_e,))) if n_e else []
+    cells, owner, where = [], [], []
+    for a, q, pts in zip(owners, pts_of, points_by_attractor):
         pts = np.asarray(pts, float).reshape(-1, ns)
         pts = pts[np.all(np.isfinite(pts), axis=1)]
         if not len(pts):
@@ -76,22 +81,24 @@ def build_table(points_by_attractor, cell, lo, point=0, neighbours=1, load=0.25)
         c = np.unique((c[:, None, :] + st[None]).reshape(-1, ns), axis=0)
         cells.append(c)
         owner.append(np.full(len(c), a, np.int32))
+        where.append(np.full(len(c), q, np.int64))
     cells = np.concatenate(cells) if cells else np.zeros((0, ns), np.int64)
     owner = np.concatenate(owner) if owner else np.zeros(0, np.int32)
+    where = np.concatenate(where) if where else np.zeros(0, np.int64)
     size = 1 << max(8, int(math.ceil(math.log2(max(len(cells), 1) / load))))
     keys = np.zeros((size, 1 + ns), np.int32)
     vals = np.full(size, EMPTY, np.int32)
-    hs = cell_hash(np.full(len(cells), point), cells).astype(np.int64)
+    hs = cell_hash(where, cells).astype(np.int64)
     clashes = 0
-    for c, a, hh in zip(cells, owner, hs):
+    for c, a, q, hh in zip(cells, owner, where, hs):
         for probe in range(MAX_PROBE):
             s = (hh + probe) & (size - 1)
             if vals[s] == EMPTY:
-                keys[s, 0] = point
+                keys[s, 0] = q
                 keys[s, 1:] = c
                 vals[s] = a
                 break
-            if keys[s, 0] == point and np.array_equal(keys[s, 1:], c):
+            if keys[s, 0] == q and np.array_equal(keys[s, 1:], c):
                 clashes += int(vals[s] != a)
                 break
         else:  # pragma: no cover - load factor 0.25 never fills a probe run
@@ -100,7 +107,9 @@ def build_table(points_by_attractor, cell, lo, point=0, neighbours=1, load=0.25)
 
 
 def lookup_cells(table, x, point=0):
-    """Attractor index of the cell of each point x (..., ns) (-1: none); the numpy twin of the kernel lookup."""
+    """Attractor index of the cell of each point x (..., ns) (-1: none) at
+    parameter point(s) ``point`` (scalar or one per point); the numpy twin of
+    the kernel lookup."""
     from ..kernels.basins import EMPTY, MAX_PROBE, cell_hash, cell_index
 
     x = np.asarray(x, float)
@@ -109,7 +118,8 @@ def lookup_cells(table, x, point=0):
     ok = np.all(np.isfinite(flat), axis=1)
     c = np.zeros(flat.shape, np.int64)
     c[ok] = cell_index(flat[ok], table["lo"], table["inv_h"])
-    hs = cell_hash(np.full(len(flat), point), c).astype(np.int64)
+    qs = np.broadcast_to(np.asarray(point, np.int64), (len(flat),))
+    hs = cell_hash(qs, c).astype(np.int64)
     size = len(table["values"])
     for i in np.nonzero(ok)[0]:
         for probe in range(MAX_PROBE):
@@ -117,7 +127,7 @@ def lookup_cells(table, x, point=0):
             v = table["values"][s]
             if v == EMPTY:
                 break
-            if table["keys"][s, 0] == point and np.array_equal(table["keys"][s, 1:], c[i]):
+            if table["keys"][s, 0] == qs[i] and np.array_equal(table["keys"][s, 1:], c[i]):
                 out[i] = v
                 break
     return out.reshape(x.shape[:-1])
@@ -171,8 +181,9 @@ def basin(model, params, x_axis, y_axis, base_state=None, *, steps_per_period=64
     """Basin of attraction over two state coordinates at the section.
 
     model: a GearModel or its name; params: dict of parameter values;
-    x_axis, y_axis: ``(state_name, lo, hi, n)``; base_state: the other state
-    components (default zeros). reuse: stride of the coarse lattice whose
+    x_axis, y_axis: ``(name, lo, hi, n)``, a state (initial state at the
+    section) or a parameter (see :func:`_basin_with_params`); base_state:
+    the other state components (default zeros). reuse: stride of the coarse lattice whose
     labels later members reuse (0: off; only for a 2-state model, whose
     section is the whole grid plane, and a lattice of at least 64 nodes per
     axis: a coarser one mislabels thin basin arms). Returns an ``xarray.Dataset`` (see the
@@ -192,6 +203,12 @@ def basin(model, params, x_axis, y_axis, base_state=None, *, steps_per_period=64
     ns = m.n_state
     names = list(m.state_names)
     (xn, x0lo, x0hi, nx), (yn, y0lo, y0hi, ny) = x_axis, y_axis
+    if xn not in names or yn not in names:
+        return _basin_with_params(m, pd, x_axis, y_axis, base_state, steps_per_period=steps_per_period, cell=cell,
+                                  k_settle=k_settle, max_periods=max_periods, sample=sample, transient=transient,
+                                  record=record, early_stop=early_stop, period_tol=period_tol,
+                                  max_period=max_period, lle_tol=lle_tol, max_attractors=max_attractors,
+                                  resolve_periods=resolve_periods)
     ix, iy = names.index(xn), names.index(yn)
     xs, ys = np.linspace(x0lo, x0hi, int(nx)), np.linspace(y0lo, y0hi, int(ny))
     base = np.zeros(ns) if base_state is None else np.asarray(base_state, float)
@@ -326,8 +343,8 @@ def _dataset(m, pd, xn, yn, xs, ys, label, settle, att, pts, lle_att, n_att, sta
     labs = [npq_label(att["n"][a], att["p"][a], att["q"][a]) if att["motion"][a] == MOTION_CODES["periodic"]
             else MOTION_NAMES[int(att["motion"][a])] for a in range(n_att)]
     ds = xr.Dataset(coords={
-        "y": ("y", ys, {"units": units[yn], "long_name": f"initial {yn}"}),
-        "x": ("x", xs, {"units": units[xn], "long_name": f"initial {xn}"}),
+        "y": ("y", ys, {"units": units.get(yn, ""), "long_name": f"initial {yn}"}),
+        "x": ("x", xs, {"units": units.get(xn, ""), "long_name": f"initial {xn}"}),
         "attractor": ("attractor", np.arange(n_att), {"units": "1"}),
         "category": ("category", np.array(cats), {"units": "1", "long_name": "attractor index, -1 diverged/unresolved"}),
         "point": ("point", np.arange(npt), {"units": "1"}),
@@ -352,6 +369,124 @@ def _dataset(m, pd, xn, yn, xs, ys, label, settle, att, pts, lle_att, n_att, sta
     ds["fraction_err"] = ("category", err, {"units": "1", "long_name": "fraction uncertainty (quadrature sum)"})
     ds.attrs.update(model=m.name, params=json.dumps(pd), x_state=xn, y_state=yn, base_state=json.dumps(list(base)),
                     settings=json.dumps(settings), stats=json.dumps(stats))
+    return ds
+
+
+def _basin_with_params(m, pd, x_axis, y_axis, base_state, *, steps_per_period, cell, k_settle, max_periods,
+                       sample, transient, record, early_stop, period_tol, max_period, lle_tol, max_attractors,
+                       resolve_periods):
+    """Basin over a state and a parameter, or two parameters (one start).
+
+    Every parameter value has its own attractors: discovery runs ``sample``
+    starts (strided along the state axis) at *every* parameter point, the
+    hash table is keyed by the point, and the label of a cell is its
+    attractor's class, n-p-q or chaotic, shared across parameter values (two
+    coexisting attractors with the same n-p-q at one point share a label).
+    """
+    from ..integrate import Scheme
+    from ..kernels.basins import UNSETTLED, run_basin_kernel
+    from ..kernels.ensemble import run_ensemble
+
+    ns, names = m.n_state, list(m.state_names)
+    axes = []
+    for ax in (x_axis, y_axis):
+        name, lo_, hi_, n = ax
+        kind = "state" if name in names else "param"
+        if kind == "param":
+            m.param(name).check([lo_, hi_], "basin axis ")
+            name = m.canonical(name)
+        axes.append((kind, name, np.linspace(lo_, hi_, int(n))))
+    (kx, xn, xs), (ky, yn, ys) = axes
+    nx, ny = len(xs), len(ys)
+    base = np.zeros(ns) if base_state is None else np.asarray(base_state, float)
+    jj, ii = np.meshgrid(np.arange(nx), np.arange(ny))
+    # parameter point of each cell
+    if kx == "param" and ky == "param":
+        qcell = (ii * nx + jj).ravel()
+        Yg, Xg = np.meshgrid(ys, xs, indexing="ij")
+        P = m.pack(dict(pd, **{xn: Xg.ravel(), yn: Yg.ravel()}))
+        svals, sidx_axis = np.array([np.nan]), None
+    else:
+        (pn, pv, pidx), (sn, sv, sidx_axis) = ((xn, xs, jj), (yn, ys, ii)) if kx == "param" else ((yn, ys, ii), (xn, xs, jj))
+        qcell = pidx.ravel()
+        P = m.pack(dict(pd, **{pn: pv}))
+        svals = sv
+    nq = P.shape[0]
+    X0 = np.tile(base, (nx * ny, 1))
+    if sidx_axis is not None:
+        X0[:, names.index(sn)] = svals[sidx_axis.ravel()]
+    an = dict(period_tol=period_tol, max_period=max_period, lle_tol=lle_tol)
+    timing = {}
+    t0 = time.perf_counter()
+    pick = np.unique(np.linspace(0, len(svals) - 1, min(sample, len(svals))).round().astype(int))
+    ns_ = len(pick)
+    Xd = np.tile(base, (nq * ns_, 1))
+    if sidx_axis is not None:
+        Xd[:, names.index(sn)] = np.tile(svals[pick], nq)
+    qd = np.repeat(np.arange(nq, dtype=np.int32), ns_)
+    sch = Scheme(steps_per_period=steps_per_period, transient=transient, record=record, tangent=1)
+    res = run_ensemble(m, P, Xd, sch, point_index=qd)
+    period, motion, p, q = _analyse(res, an, m)
+    M = res["strobe"].shape[1]
+    mem, tab, _ = find_attractors(res["strobe"].reshape(nq, ns_, M, ns), period.reshape(nq, ns_),
+                                  motion.reshape(nq, ns_), p.reshape(nq, ns_), q.reshape(nq, ns_), max_attractors,
+                                  tol=max(1e3 * period_tol, 1e-6))
+    gid, att = {}, dict(n=[], p=[], q=[], motion=[], found=[])
+
+    def glob(n_, p_, q_, mc, found):
+        lab = npq_label(n_, p_, q_) if mc == MOTION_CODES["periodic"] else MOTION_NAMES[int(mc)]
+        if lab not in gid:
+            gid[lab] = len(gid)
+            for k, v in zip(("n", "p", "q", "motion", "found"), (n_, p_, q_, mc, found)):
+                att[k].append(v)
+        return gid[lab]
+
+    entries, owners, where = [], [], []
+    strobe = res["strobe"].reshape(nq, ns_, M, ns)
+    for k in range(nq):
+        tk = {kk: v[k] for kk, v in tab.items()}
+        na = int((tk["motion"] != MOTION_CODES["unresolved"]).sum())
+        pts = attractor_points(strobe[k], mem[k], tk, na)
+        for a in range(na):
+            entries.append(pts[a])
+            owners.append(glob(int(tk["n"][a]), int(tk["p"][a]), int(tk["q"][a]), int(tk["motion"][a]), "discovery"))
+            where.append(k)
+    timing["discovery_s"] = time.perf_counter() - t0
+    lo = np.minimum(np.nanmin(np.r_[X0, Xd], axis=0), 0.0) - 10.0
+    table = build_table(entries, cell, lo, point=where, owners=owners)
+    t0 = time.perf_counter()
+    r = run_basin_kernel(m, P, X0, qcell, table, steps_per_period=steps_per_period, k_settle=k_settle,
+                         max_periods=max_periods, early_stop=early_stop)
+    timing["kernel_s"] = time.perf_counter() - t0
+    label, settle = r["label"].copy(), r["periods"].copy()
+    t0 = time.perf_counter()
+    left = np.nonzero(label == UNSETTLED)[0]
+    if len(left):
+        sch2 = Scheme(steps_per_period=steps_per_period, transient=resolve_periods, record=record, tangent=1)
+        r2 = run_ensemble(m, P, r["x_final"][left], sch2, point_index=qcell[left].astype(np.int32),
+                          side0=r["side_final"][left])
+        per2, mo2, p2, q2 = _analyse(r2, an, m)
+        settle[left] += resolve_periods + record
+        for j, i in enumerate(left):
+            if mo2[j] in (MOTION_CODES["periodic"], MOTION_CODES["chaotic"]):
+                label[i] = glob(int(per2[j]), int(p2[j]), int(q2[j]), int(mo2[j]), "resolution")
+            else:
+                label[i] = -1
+    timing["resolve_s"] = time.perf_counter() - t0
+    label[label < 0] = -1
+    timing["total_s"] = timing["discovery_s"] + timing["kernel_s"] + timing["resolve_s"]
+    n_att = len(gid)
+    ds = _dataset(m, pd, xn, yn, xs, ys, label.reshape(ny, nx), settle.reshape(ny, nx), att,
+                  [np.full((1, ns), np.nan)] * n_att, [math.nan] * n_att, n_att,
+                  dict(timing, kernel_member_steps=r["member_steps"], unsettled=len(left), table_cells=table["n_cells"],
+                       table_clashes=table["clashes"], parameter_points=nq),
+                  dict(steps_per_period=steps_per_period, cell=cell, k_settle=k_settle, max_periods=max_periods,
+                       sample=sample, transient=transient, record=record, early_stop=early_stop, reuse=0,
+                       period_tol=period_tol, lle_tol=lle_tol, resolve_periods=resolve_periods), base)
+    for name, kind, c in ((xn, kx, "x"), (yn, ky, "y")):
+        if kind == "param":
+            ds[c].attrs.update(units=m.param(name).unit, long_name=name)
+    ds.attrs.update(x_kind=kx, y_kind=ky)
     return ds
 
 

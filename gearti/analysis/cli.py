@@ -8,8 +8,9 @@
         dimension -> <out>.nc and <out>.png
     gearti basin [SPEC] --at w=0.6 [--model spur000] [--param kappa=0.18]
                  [--x X=-1.5,1.5,400] [--y V=-1.5,1.5,400] [-o out/basin]
-        basin of attraction over two state coordinates at the section
-        (early-stopping kernel) -> <out>.nc and <out>.png
+        basin of attraction over two state coordinates at the section, or a
+        parameter and a state (--x w=0.5,0.7,200), early-stopping kernel
+        -> <out>.nc and <out>.png
     gearti regime ARCHIVE [--x w] [--y E] [-o PNG]
         motion-class and LLE design charts of a two-axis sweep archive
 """
@@ -152,7 +153,7 @@ def add_subcommands(sub):
     b.add_argument("--model", default=None)
     b.add_argument("--param", action="append", help="NAME=VALUE")
     b.add_argument("--at", action="append", help="NAME=VALUE")
-    b.add_argument("--x", default="X=-1.5,1.5,400", help="NAME=LO,HI,N (default X=-1.5,1.5,400)")
+    b.add_argument("--x", default="X=-1.5,1.5,400", help="NAME=LO,HI,N, a state or a parameter (default X=-1.5,1.5,400)")
     b.add_argument("--y", default="V=-1.5,1.5,400", help="NAME=LO,HI,N (default V=-1.5,1.5,400)")
     b.add_argument("--cell", type=float, default=0.02, help="recurrence cell size at the section")
     b.add_argument("--k-settle", type=int, default=4, help="consecutive periods in an attractor's cells")

@@ -100,3 +100,29 @@ def test_dataset_units(coarse):
         assert "units" in coarse[v].attrs
     st = json.loads(coarse.attrs["stats"])
     assert st["table_clashes"] == 0
+
+
+def test_parameter_axis_basin_matches_state_plane():
+    """A w x X basin (every w its own attractors, keyed by parameter point in
+    the hash table): the hysteresis between SN2 (0.5694) and SN1 (0.6556) of
+    seed 000, and its w = 0.6 column equals the (X, V = 0) line of the state
+    basin."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from gearti.plot_dynamics import basin_map
+
+    pd = dict(SEED000, w=W_COEXIST)
+    ds = basin("spur000", pd, ("w", 0.5, 0.7, 21), ("X", -1.5, 1.5, 41), base_state=[0.0, 0.0])
+    names = list(ds["att_label"].values)
+    lab = ds["att_label"].values[ds["label"].values]
+    w = ds["x"].values
+    assert (lab[:, w < 0.565] == "1-0-0").all()      # below SN2: only 1-0-0
+    assert (lab[:, w > 0.66] == "1-1-1").all()       # above SN1: only 1-1-1
+    assert {"1-0-0", "1-1-1"} <= set(lab[:, np.argmin(np.abs(w - 0.6))])
+    ref = basin("spur000", pd, ("X", -1.5, 1.5, 41), ("V", 0.0, 0.0, 1), reuse=0)
+    col = lab[:, np.argmin(np.abs(w - 0.6))]
+    assert (col == ref["att_label"].values[ref["label"].values[0]]).mean() > 0.97
+    assert float(ds["fraction"].sum()) == pytest.approx(1.0)
+    assert "1-0-0" in names
+    basin_map(ds)
