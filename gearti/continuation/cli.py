@@ -225,6 +225,10 @@ def continue_archive(archive, param=None, max_period: int = 4, steps: int = 2048
     src = open_archive(archive) if isinstance(archive, (str, Path)) else archive
     if max_period < 1:
         raise ContinueInputError("--max-period must be >= 1")
+    if pd_levels < 0:
+        raise ContinueInputError("--pd-levels must be >= 0")
+    if flow is None and steps < 16:
+        raise ContinueInputError("--steps must be >= 16 RK4 steps per forcing period")
     model, param, base, lam, items = sweep_attractors(src, param, at, max_period)
     lo, hi = float(np.min(lam)), float(np.max(lam))
     if bounds is not None:

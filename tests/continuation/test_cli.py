@@ -221,7 +221,7 @@ def _bad(tmp_path, sweep_dir, edit=None):
     return d
 
 
-@pytest.mark.parametrize("case", ["incomplete", "no_periodic", "param", "bounds", "max_period", "missing"])
+@pytest.mark.parametrize("case", ["incomplete", "no_periodic", "param", "bounds", "max_period", "steps", "missing"])
 def test_cli_errors_write_nothing(case, tmp_path, sweep_dir, capsys):
     def incomplete(p):
         zarr.open_group(str(p), mode="r+").attrs["complete"] = False
@@ -233,15 +233,18 @@ def test_cli_errors_write_nothing(case, tmp_path, sweep_dir, capsys):
     edit = {"incomplete": incomplete, "no_periodic": no_periodic}.get(case)
     d = _bad(tmp_path, sweep_dir, edit)
     arc = d / "s.zarr"
-    extra = {"param": ["--param", "E"], "bounds": ["--bounds", "1.5", "2.0"], "max_period": ["--max-period", "0"]}
+    extra = {"param": ["--param", "E"], "bounds": ["--bounds", "1.5", "2.0"], "max_period": ["--max-period", "0"],
+             "steps": ["--steps", "4"]}
     target = str(d / "nothing.zarr") if case == "missing" else str(arc)
     before = _files(d)
     capsys.readouterr()
-    rc = main(["continue", target, "--steps", str(NSTEPS), "--no-progress", *extra.get(case, [])])
+    steps = [] if case == "steps" else ["--steps", str(NSTEPS)]
+    rc = main(["continue", target, *steps, "--no-progress", *extra.get(case, [])])
     err = capsys.readouterr().err
     assert rc == 2 and "gearti: error:" in err
     expect = {"incomplete": "incomplete", "no_periodic": "no periodic attractor", "param": "not a swept axis",
-              "bounds": "do not meet", "max_period": "max-period", "missing": "no archive"}[case]
+              "bounds": "do not meet", "max_period": "max-period", "steps": "--steps",
+              "missing": "no archive"}[case]
     assert expect in err
     assert _files(d) == before  # nothing written: no group, no tables
 
