@@ -148,7 +148,7 @@ def add_subcommands(sub):
     i.add_argument("-o", "--output", default="out/inspect", help="output stem (.nc and .png)")
     i.set_defaults(func=cmd_inspect)
 
-    b = sub.add_parser("basin", help="basin of attraction over two state coordinates (early stopping)")
+    b = sub.add_parser("basin", help="basin of attraction over two coordinates, states or parameters (early stopping)")
     b.add_argument("spec", nargs="?", help="a sweep spec for the model and fixed parameters (optional)")
     b.add_argument("--model", default=None)
     b.add_argument("--param", action="append", help="NAME=VALUE")
