@@ -11,7 +11,8 @@ table as CSV and Markdown.
    consecutive parameter values); the middle of each run and every
    ``seed_stride``-th point of it are kept (many parameter points share a
    branch), runs starting at the lowest parameter first.
-2. Seeds are taken in order; one lying near a computed branch (same period,
+2. Seeds are taken in order, then (coverage pass) every other candidate;
+   one lying near a computed branch (same period,
    its section state within ``near_tol`` of the branch's interpolated section
    points at that parameter) is skipped at once; any other is shot at its
    parameter (Newton, the Taichi flow), reduced to its minimal period, and
@@ -246,7 +247,10 @@ def continue_archive(archive, param=None, max_period: int = 4, steps: int = 2048
     if flow is None:
         flow = TaichiFlow(model, steps_per_period=steps)
     kw = dict(ds=ds, ds_max=ds_max, max_points=max_points)
-    info = dict(candidates=len(items), seeds=len(seeds), near=0, on_branch=0, failed=0, started=0)
+    chosen = {id(it) for it in seeds}
+    rest = [it for it in items if id(it) not in chosen]  # the coverage pass: each must be on a branch
+    info = dict(candidates=len(items), seeds=len(seeds), near=0, on_branch=0, failed=0, started=0,
+                started_in_coverage=0)
     branches = []
     t0 = time.perf_counter()
     bar = None
@@ -260,9 +264,9 @@ def continue_archive(archive, param=None, max_period: int = 4, steps: int = 2048
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=len(seeds), desc="continue: seeds", unit="seed", file=sys.stderr)
+        bar = tqdm(total=len(items), desc="continue: attractors", unit="att", file=sys.stderr)
     try:
-        for it in seeds:
+        for n_done, it in enumerate(seeds + rest):
             w = float(lam[it["i"]])
             if _near_branch(branches, it["n"], w, it["state"], near_tol):
                 info["near"] += 1
@@ -292,6 +296,7 @@ def continue_archive(archive, param=None, max_period: int = 4, steps: int = 2048
                                 break
                         if new:
                             info["started"] += 1
+                            info["started_in_coverage"] += n_done >= len(seeds)
                         for b in new:
                             b.origin = (b.origin + (f" (sweep {it['sweep']})" if it["sweep"] else ""))[:64]
                         branches += new
@@ -397,9 +402,10 @@ def cmd_continue(a):
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(bifurcation_table(branches, fmt=fmt))
     nsp = int(ds.sizes.get("special", 0))
-    print(f"{len(branches)} branches ({int(ds.n_points.sum())} points) from {info['started']} of {info['seeds']} "
-          f"seeds ({info['candidates']} periodic attractors; {info['near'] + info['on_branch']} on a branch, "
-          f"{info['failed']} not converged), {nsp} special points, {info['seconds']:.1f} s")
+    print(f"{len(branches)} branches ({int(ds.n_points.sum())} points) started from {info['started']} of "
+          f"{info['candidates']} periodic attractors ({info['seeds']} seeds, then every other one checked; "
+          f"{info['near'] + info['on_branch']} on a branch, {info['failed']} not converged), "
+          f"{nsp} special points, {info['seconds']:.1f} s")
     for b in branches:
         print(f"  period-{b.n} branch from {b.origin}: {len(b)} points, {param_range(b)} ({b.stop_reason})")
     print(f"stored: {a.archive}/{GROUP}\ntable:  {csv}\n        {md}\n")

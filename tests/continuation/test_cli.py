@@ -110,7 +110,9 @@ def test_seeds_deduplicated(bds, sweep_dir):
     import json
 
     info = json.loads(bds.attrs["seeds"])
-    assert info["started"] == 1 and info["near"] + info["on_branch"] >= 1 and info["failed"] == 0
+    assert info["started"] == 1 and info["failed"] == 0
+    # every periodic attractor of the sweep was checked: on a branch, or the one started
+    assert info["near"] + info["on_branch"] + info["started"] == info["candidates"] == len(items)
     assert bds.sizes["branch"] == 2 and set(bds.period.values) == {1}
     lam = bds.param.values
     assert np.nanmin(lam) <= LO and np.nanmax(lam) >= HI  # both directions, across the swept range
