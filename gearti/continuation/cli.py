@@ -343,13 +343,16 @@ def write_continuation(archive, ds, group: str = GROUP) -> None:
     """Write the branches Dataset into the archive's ``group``: ``mode="w"``
     with ``complete = False``, then ``complete = True`` once every array is
     written (a run killed while writing leaves a group that says so)."""
-    import zarr
-
     d = ds.copy()
     d.attrs = dict(ds.attrs, complete=False)
     d.to_zarr(str(archive), group=group, mode="w", consolidated=False, zarr_format=3)
-    g = zarr.open_group(str(archive), path=group, mode="r+")
-    g.attrs["complete"] = True
+    _mark_complete(archive, group)
+
+
+def _mark_complete(archive, group):
+    import zarr
+
+    zarr.open_group(str(archive), path=group, mode="r+").attrs["complete"] = True
 
 
 def read_continuation(archive, group: str = GROUP, allow_incomplete: bool = False):

@@ -271,3 +271,26 @@ def test_notebook_runs(continued, tmp_path, monkeypatch):
     text += "".join(o.get("data", {}).get("text/markdown", "") for o in outs)
     assert "SN1" in text and "GR1" in text
     assert read_continuation(tmp_path / "s.zarr") is not None
+
+
+def test_interrupted_write_leaves_incomplete_group(continued, bds, tmp_path, monkeypatch):
+    """``complete`` is set only after every array is written: a write that
+    dies before that step leaves a group the readers refuse."""
+    from gearti.continuation import cli as ccli
+
+    arc = tmp_path / "s.zarr"
+    shutil.copytree(continued / "s.zarr", arc)
+    ccli.write_continuation(arc, bds)  # a full rewrite reads back the same
+    back = read_continuation(arc)
+    for v in ("param", "x0", "mult_re", "stable", "sp_param", "sp_name"):
+        np.testing.assert_array_equal(back[v].values, bds[v].values)
+
+    def die(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(ccli, "_mark_complete", die)  # dies after the arrays, before complete = True
+    with pytest.raises(KeyboardInterrupt):
+        ccli.write_continuation(arc, bds)
+    monkeypatch.undo()
+    assert read_continuation(arc) is None
+    assert read_continuation(arc, allow_incomplete=True) is not None
