@@ -268,6 +268,7 @@ def reference_run(model, params, x0, scheme: Scheme, side0=None):
     mem = _Member(model, p, scheme)
     n = model.n_state
     Y = np.eye(n)[:, : scheme.tangent] if scheme.tangent else None
+    lv = np.eye(n)[:, 0]
     M = scheme.record
     strobe = np.full((M, n), np.nan)
     cross = np.zeros((M, model.n_surfaces, 2), dtype=np.int32)
@@ -297,20 +298,22 @@ def reference_run(model, params, x0, scheme: Scheme, side0=None):
             break
         if Y is not None:
             if scheme.tangent == n:
+                # Y is this period's monodromy: the LLE follows one vector
+                # through the product of monodromies
                 mono = Y.copy()
-                if rec >= 0:
-                    # QR-free for the LLE: growth of the first column's norm
-                    pass
-            nrm = np.linalg.norm(Y[:, 0])
+                lv = Y @ lv
+                nrm = np.linalg.norm(lv)
+                lv = lv / nrm
+            else:
+                nrm = np.linalg.norm(Y[:, 0])
+                Y = Y / nrm
             if rec >= 0:
                 lsum += math.log(nrm)
-            if scheme.tangent == 1:
-                Y = Y / nrm
         if rec >= 0:
             strobe[rec] = x
     out = dict(strobe=strobe, crossings=cross, xmin=xmin, xmax=xmax, flag=flag,
                x_final=x, side_final=side)
-    if scheme.tangent == 1:
+    if scheme.tangent:
         out["lle"] = lsum / (M * T) if flag == FLAG_OK else math.nan
     if mono is not None:
         out["monodromy"] = mono

@@ -72,3 +72,22 @@ def test_lanes_tangent_and_unlocated():
         for k in a:
             np.testing.assert_allclose(np.asarray(b[k], float), np.asarray(a[k], float), rtol=0, atol=1e-10,
                                        err_msg=k)
+
+
+def test_lanes_lle_with_full_tangent_matrix():
+    """tangent = n_state: the lane kernel's LLE follows the product of
+    monodromies, equal to the one-vector LLE of the ensemble kernel."""
+    from gearti.integrate import Scheme
+    from gearti.kernels.ensemble import run_ensemble
+    from gearti.kernels.lanes import run_ensemble_lanes
+    from gearti.models import get_model
+
+    m = get_model("spur000")
+    P = np.stack([m.pack(dict(w=w, kc1=0.18)) for w in (0.6, 1.05)])
+    x0 = np.array([[0.3, 0.0]] * 8 + [[0.1, 0.2]] * 8)
+    pi = np.repeat(np.arange(2, dtype=np.int32), 8)
+    a = run_ensemble(m, P, x0, Scheme(steps_per_period=64, transient=2, record=6, tangent=1), point_index=pi,
+                     lanes=0)
+    b = run_ensemble_lanes(m, P, x0, Scheme(steps_per_period=64, transient=2, record=6, tangent=2),
+                           point_index=pi, lanes=8)
+    np.testing.assert_allclose(a["lle"], b["lle"], atol=1e-9)

@@ -278,6 +278,7 @@ def _build(model, N, M, ntr, ntan, locate, max_events, diverge_at):
             lsum = 0.0
             c0 = ti.Vector([tab[q, 0, i] for i in ti.static(range(nt))], dt=ti.f64)
             k1 = frhs(x, c0, side, p)
+            lv = ti.Vector([1.0 if i == 0 else 0.0 for i in ti.static(range(ns))], dt=ti.f64)
             for per in range(ntr + M):
                 if fl == 0:
                     rec = per - ntr
@@ -339,17 +340,25 @@ def _build(model, N, M, ntr, ntan, locate, max_events, diverge_at):
                     if fl == 0:
                         if ti.static(ntan > 0):
                             nrm = 0.0
-                            for i in ti.static(range(ns)):
-                                nrm += Y[i, 0] * Y[i, 0]
-                            nrm = ti.sqrt(nrm)
-                            if rec >= 0:
-                                lsum += ti.log(nrm)
-                            if ti.static(ntan == 1):
-                                for i in ti.static(range(ns)):
-                                    Y[i, 0] = Y[i, 0] / nrm
                             if ti.static(ntan == ns):
+                                # Y is this period's monodromy (reset each
+                                # period): carry one vector through the
+                                # product of monodromies for the LLE
+                                lv = Y @ lv
+                                for i in ti.static(range(ns)):
+                                    nrm += lv[i] * lv[i]
+                                nrm = ti.sqrt(nrm)
+                                lv = lv / nrm
                                 for i, jj in ti.static(ti.ndrange(ns, ns)):
                                     mono[mbr, i, jj] = Y[i, jj]
+                            else:
+                                for i in ti.static(range(ns)):
+                                    nrm += Y[i, 0] * Y[i, 0]
+                                nrm = ti.sqrt(nrm)
+                                for i in ti.static(range(ns)):
+                                    Y[i, 0] = Y[i, 0] / nrm
+                            if rec >= 0:
+                                lsum += ti.log(nrm)
                         if rec >= 0:
                             for i in ti.static(range(ns)):
                                 strobe[mbr, rec, i] = x[i]

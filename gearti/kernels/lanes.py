@@ -339,6 +339,8 @@ def _build(model, N, M, ntr, ntan, locate, max_events, diverge_at, L, exact):
                     K1[l, i] = f[i]
             nslow = 0
             nneed = 0
+            LV = ti.Matrix([[1.0 if i == 0 else 0.0 for i in ti.static(range(ns))] for _l in ti.static(range(L))],
+                           dt=ti.f64)
             for per in range(ntr + M):
                 rec = per - ntr
                 if ti.static(ntan == ns):
@@ -464,17 +466,27 @@ def _build(model, N, M, ntr, ntan, locate, max_events, diverge_at, L, exact):
                         mb = MB[l]
                         if ti.static(ntan > 0):
                             nrm = 0.0
-                            for i in ti.static(range(ns)):
-                                nrm += Yl[l, i * nY] * Yl[l, i * nY]
-                            nrm = ti.sqrt(nrm)
-                            if rec >= 0:
-                                LS[l] += ti.log(nrm)
-                            if ti.static(ntan == 1):
-                                for i in ti.static(range(ns)):
-                                    Yl[l, i * nY] = Yl[l, i * nY] / nrm
                             if ti.static(ntan == ns):
+                                # this period's monodromy: carry one vector
+                                # through the product for the LLE (as ensemble.py)
+                                wv = ti.Vector([0.0 for _i in ti.static(range(ns))], dt=ti.f64)
+                                for i, jj in ti.static(ti.ndrange(ns, ns)):
+                                    wv[i] += Yl[l, i * nY + jj] * LV[l, jj]
+                                for i in ti.static(range(ns)):
+                                    nrm += wv[i] * wv[i]
+                                nrm = ti.sqrt(nrm)
+                                for i in ti.static(range(ns)):
+                                    LV[l, i] = wv[i] / nrm
                                 for i, jj in ti.static(ti.ndrange(ns, ns)):
                                     mono[mb, i, jj] = Yl[l, i * nY + jj]
+                            else:
+                                for i in ti.static(range(ns)):
+                                    nrm += Yl[l, i * nY] * Yl[l, i * nY]
+                                nrm = ti.sqrt(nrm)
+                                for i in ti.static(range(ns)):
+                                    Yl[l, i * nY] = Yl[l, i * nY] / nrm
+                            if rec >= 0:
+                                LS[l] += ti.log(nrm)
                         if rec >= 0:
                             for i in ti.static(range(ns)):
                                 strobe[mb, rec, i] = X[l, i]

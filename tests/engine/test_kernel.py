@@ -137,3 +137,15 @@ def test_divergence_flag():
     k = run_ensemble(M, M.pack(p)[None], np.array([[0.1, 0.0]]), sch)
     assert k["flag"][0] == 1
     assert np.isnan(k["strobe"][0]).all()
+
+
+def test_lle_same_with_one_tangent_or_full_matrix():
+    """The LLE from one renormalised tangent vector equals the LLE from the
+    product of per-period monodromies (tangent = n_state), kernel and
+    numpy reference alike, periodic and chaotic members."""
+    P = np.stack([M.pack(c) for c in CASES])
+    a = run_ensemble(M, P, np.array(X0S), Scheme(steps_per_period=64, transient=2, record=8, tangent=1))
+    b = run_ensemble(M, P, np.array(X0S), Scheme(steps_per_period=64, transient=2, record=8, tangent=2))
+    np.testing.assert_allclose(a["lle"], b["lle"], atol=1e-9)
+    r = reference_run(M, CASES[3], X0S[3], Scheme(steps_per_period=64, transient=2, record=8, tangent=2))
+    assert abs(r["lle"] - b["lle"][3]) < 1e-9
