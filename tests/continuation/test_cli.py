@@ -251,13 +251,12 @@ def test_cli_errors_write_nothing(case, tmp_path, sweep_dir, capsys):
     assert _files(d) == before  # nothing written: no group, no tables
 
 
-def test_notebook_runs(continued, tmp_path, monkeypatch):
+def test_notebook_runs(tmp_path, monkeypatch):
     nbformat = pytest.importorskip("nbformat")
     nbclient = pytest.importorskip("nbclient")
     nb = nbformat.read(ROOT / "notebooks" / "04_continuation.ipynb", as_version=4)
-    shutil.copytree(continued / "s.zarr", tmp_path / "s.zarr")
-    monkeypatch.setenv("GEARTI_SMALL", "1")
-    monkeypatch.setenv("GEARTI_NB_ARCHIVE", str(tmp_path / "s.zarr"))  # skip the notebook's own sweep
+    monkeypatch.setenv("GEARTI_SMALL", "1")  # its own 12-point sweep, written in the working directory
+    monkeypatch.delenv("GEARTI_NB_ARCHIVE", raising=False)
     monkeypatch.setenv("GEARTI_TEST_CONT_STEPS", str(NSTEPS))
     monkeypatch.delenv("MPLBACKEND", raising=False)
     client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
@@ -270,7 +269,7 @@ def test_notebook_runs(continued, tmp_path, monkeypatch):
     text = "".join(o.get("text", "") for o in outs if o.get("output_type") == "stream")
     text += "".join(o.get("data", {}).get("text/markdown", "") for o in outs)
     assert "SN1" in text and "GR1" in text
-    assert read_continuation(tmp_path / "s.zarr") is not None
+    assert read_continuation(tmp_path / "nb04_small.zarr") is not None
 
 
 def test_interrupted_write_leaves_incomplete_group(continued, bds, tmp_path, monkeypatch):
