@@ -108,6 +108,17 @@ def cmd_info(a):
         top = sorted(labs.items(), key=lambda kv: -kv[1])[:12]
         print("  periodic attractors (label: parameter points): " + ", ".join(f"{k}: {v}" for k, v in top))
     print("  variables: " + ", ".join(k for k in ds.data_vars if k not in ("chunk_done", "chunk_hash")))
+    try:
+        from .continuation.cli import read_continuation
+
+        br = read_continuation(a.archive, allow_incomplete=True)
+    except ImportError:  # pragma: no cover
+        br = None
+    if br is not None:
+        state = "complete" if br.attrs.get("complete") else "INCOMPLETE"
+        nsp = int(br.sizes.get("special", 0)) if "special" in br.sizes else "?"
+        print(f"  continuation group [{state}]: {int(br.sizes.get('branch', 0))} branches, "
+              f"{int(br.sizes.get('point', 0))} points per branch (max), special points: {nsp}")
     return 0
 
 
