@@ -251,24 +251,13 @@ def test_cli_errors_write_nothing(case, tmp_path, sweep_dir, capsys):
     assert _files(d) == before  # nothing written: no group, no tables
 
 
-def test_notebook_runs(tmp_path, monkeypatch):
-    nbformat = pytest.importorskip("nbformat")
-    nbclient = pytest.importorskip("nbclient")
-    nb = nbformat.read(ROOT / "notebooks" / "04_continuation.ipynb", as_version=4)
-    monkeypatch.setenv("GEARTI_SMALL", "1")  # its own 12-point sweep, written in the working directory
-    monkeypatch.delenv("GEARTI_NB_ARCHIVE", raising=False)
-    monkeypatch.setenv("GEARTI_TEST_CONT_STEPS", str(NSTEPS))
-    monkeypatch.delenv("MPLBACKEND", raising=False)
-    client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
-                                     resources={"metadata": {"path": str(tmp_path)}})
-    client.execute()
-    outs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
-    errors = [f"{o['ename']}: {o['evalue']}" for o in outs if o.get("output_type") == "error"]
-    assert not errors
-    assert len([o for o in outs if "image/png" in o.get("data", {})]) >= 2  # branches and an orbit
-    text = "".join(o.get("text", "") for o in outs if o.get("output_type") == "stream")
-    text += "".join(o.get("data", {}).get("text/markdown", "") for o in outs)
-    assert "SN1" in text and "GR1" in text
+def test_notebook_runs(run_notebook, tmp_path):
+    # its own 12-point sweep, written in the working directory
+    r = run_notebook("04_continuation.ipynb", env={"GEARTI_NB_ARCHIVE": None,
+                                                    "GEARTI_TEST_CONT_STEPS": str(NSTEPS)})
+    assert not r.errors
+    assert len(r.images) >= 2  # branches and an orbit
+    assert "SN1" in r.text and "GR1" in r.text
     assert read_continuation(tmp_path / "nb04_small.zarr") is not None
 
 

@@ -1,25 +1,8 @@
 """Execute notebooks/01_quickstart.ipynb headless on a tiny grid."""
-from pathlib import Path
-
-import pytest
-
-nbformat = pytest.importorskip("nbformat")
-nbclient = pytest.importorskip("nbclient")
-
-NB = Path(__file__).resolve().parents[2] / "notebooks" / "01_quickstart.ipynb"
 
 
-def test_quickstart_notebook_runs(tmp_path, monkeypatch):
-    monkeypatch.setenv("GEARTI_SMALL", "1")
-    monkeypatch.delenv("MPLBACKEND", raising=False)  # inline backend: figures become outputs
-    nb = nbformat.read(NB, as_version=4)
-    client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
-                                     resources={"metadata": {"path": str(tmp_path)}})
-    client.execute()
-    outs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
-    errors = [f"{o['ename']}: {o['evalue']}" for o in outs if o.get("output_type") == "error"]
-    assert not errors
-    images = [o for o in outs if "image/png" in o.get("data", {})]
-    assert len(images) >= 2  # the diagram and the phase portrait
-    text = "".join(o.get("text", "") for o in outs if o.get("output_type") == "stream")
-    assert "spur000" in text
+def test_quickstart_notebook_runs(run_notebook):
+    r = run_notebook("01_quickstart.ipynb")
+    assert not r.errors
+    assert len(r.images) >= 2  # the diagram and the phase portrait
+    assert "spur000" in r.text
