@@ -331,8 +331,9 @@ def scipy_flow(model, params, x0, t_span, side0=None, rtol=1e-12, atol=1e-13,
     Returns ``(t, x, side, crossings)`` where ``x`` holds the state at
     ``t_eval`` (or the final state if ``t_eval`` is None) and ``crossings``
     is a list of ``(t, k, direction)``. solve_ivp sees a sign change of g
-    only between its steps, so an excursion shorter than a step is missed
-    unless ``max_step`` is set below its duration.
+    only between its steps; an excursion through a surface inside one solver
+    step is found from the extrema of g (non-terminal events) and located
+    on the dense output.
     """
     from scipy.integrate import solve_ivp
 
@@ -365,17 +366,44 @@ def scipy_flow(model, params, x0, t_span, side0=None, rtol=1e-12, atol=1e-13,
         if t_eval is not None:
             lo_ok = (t_eval >= t) if t == t0 else (t_eval > t)
             te = t_eval[lo_ok & (t_eval <= t1)]
+        nsf = model.n_surfaces
+        for k in range(nsf):
+            # extrema of g_k (non-terminal): an excursion through a surface
+            # that starts and ends inside one solver step shows up as an
+            # extremum on the far side
+            def er(tt, xx, k=k, sd=sd):
+                f = model.rhs(np_ops, xx, model.terms(np_ops, tt, p), sd, p)
+                return float(model.surface_rate(np_ops, k, xx, f, p))
+            er.terminal = False
+            er.direction = 0
+            events.append(er)
         sol = solve_ivp(fun, (t, t1), x, method=method, rtol=rtol, atol=atol, events=events or None,
-                        t_eval=te, dense_output=False, max_step=max_step)
+                        t_eval=te, dense_output=bool(nsf), max_step=max_step)
         if not sol.success:
             raise RuntimeError(f"scipy reference flow failed at t={t}: {sol.message}")
         hit = None
-        for k, tk in enumerate(sol.t_events or []):
+        for k in range(nsf):
             # the direction filter (leaving the current side only) keeps a
             # restart on the surface from re-triggering the same crossing
-            for j, tt in enumerate(tk):
+            for j, tt in enumerate(sol.t_events[k]):
                 if hit is None or tt < hit[0]:
                     hit = (tt, k, sol.y_events[k][j])
+        for k in range(nsf):
+            tex = sol.t_events[nsf + k]
+            for j, tx in enumerate(tex):
+                if hit is not None and tx >= hit[0]:
+                    break
+                def gside(s, k=k):
+                    return side[k] * float(model.surface(np_ops, k, sol.sol(s), p))
+                if gside(tx) < 0:
+                    lo = t if j == 0 else tex[j - 1]
+                    if gside(lo) > 0:
+                        from scipy.optimize import brentq
+
+                        tm = brentq(gside, lo, tx, xtol=1e-15, rtol=4 * np.finfo(float).eps)
+                        if hit is None or tm < hit[0]:
+                            hit = (tm, k, sol.sol(tm))
+                    break
         if out_x is not None:
             ys = np.asarray(sol.y, dtype=float).reshape(len(x), -1)
             keep = np.asarray(sol.t) <= (hit[0] if hit else t1)

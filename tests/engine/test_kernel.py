@@ -112,8 +112,7 @@ def test_excursion_inside_one_step_is_found():
     k = run_ensemble(M, M.pack(p)[None], np.array([[X0, V0]]), sch)
     np.testing.assert_array_equal(k["crossings"][0, :, 0, :], np.ones((10, 2)))
     np.testing.assert_array_equal(k["crossings"][0, :, 1, :], np.zeros((10, 2)))
-    _, _, _, cr = scipy_flow(M, p, [X0, V0], (50 * T, 60 * T), rtol=1e-12, atol=1e-13,
-                               max_step=0.02)
+    _, _, _, cr = scipy_flow(M, p, [X0, V0], (50 * T, 60 * T), rtol=1e-12, atol=1e-13)
     assert len(cr) == 20 and {c[1] for c in cr} == {0}
 
 
