@@ -21,12 +21,37 @@ import math
 from functools import lru_cache
 
 import numpy as np
+import taichi as ti
 
 from . import init, ti_ops
 from ..integrate import BISECT_ITERS, NEWTON_ITERS, THETA_MIN, FLAG_DIVERGED, FLAG_EVENTS, FLAG_NONFINITE
 from ..ops import np_ops
 
 __all__ = ["run_ensemble", "tabulate_terms"]
+
+
+@ti.func
+def hermite_critical_points(d0, m0, d1, m1):
+    """Roots r1 <= r2 of the derivative of the Hermite cubic on [0, 1]
+    (2.0 where there is none): the interior-extremum candidates of the
+    crossing search (as in gearti.integrate.first_negative). Shared by the
+    ensemble and lane kernels."""
+    a = 6 * d0 + 3 * m0 - 6 * d1 + 3 * m1
+    b = -6 * d0 - 4 * m0 + 6 * d1 - 2 * m1
+    c = m0
+    r1 = 2.0
+    r2 = 2.0
+    if ti.abs(a) > 1e-300:
+        disc = b * b - 4 * a * c
+        if disc >= 0:
+            sq = ti.sqrt(disc)
+            u = (-b - sq) / (2 * a)
+            v = (-b + sq) / (2 * a)
+            r1 = ti.min(u, v)
+            r2 = ti.max(u, v)
+    elif ti.abs(b) > 1e-300:
+        r1 = -c / b
+    return r1, r2
 
 
 def tabulate_terms(model, P: np.ndarray, N: int) -> tuple[np.ndarray, np.ndarray]:
@@ -109,21 +134,7 @@ def _build(model, N, M, ntr, ntan, locate, max_events, diverge_at):
     @ti.func
     def first_negative(d0, m0, d1, m1):
         # same as gearti.integrate.first_negative
-        a = 6 * d0 + 3 * m0 - 6 * d1 + 3 * m1
-        b = -6 * d0 - 4 * m0 + 6 * d1 - 2 * m1
-        c = m0
-        r1 = 2.0
-        r2 = 2.0
-        if ti.abs(a) > 1e-300:
-            disc = b * b - 4 * a * c
-            if disc >= 0:
-                sq = ti.sqrt(disc)
-                u = (-b - sq) / (2 * a)
-                v = (-b + sq) / (2 * a)
-                r1 = ti.min(u, v)
-                r2 = ti.max(u, v)
-        elif ti.abs(b) > 1e-300:
-            r1 = -c / b
+        r1, r2 = hermite_critical_points(d0, m0, d1, m1)
         res = 2.0
         lo = 0.0
         found = 0

@@ -171,21 +171,7 @@ def _build(model, N, M, ntr, ntan, locate, max_events, diverge_at, L, exact):
     @ti.func
     def first_negative(d0, m0, d1, m1):
         # same candidates as gearti.integrate.first_negative
-        a = 6 * d0 + 3 * m0 - 6 * d1 + 3 * m1
-        b = -6 * d0 - 4 * m0 + 6 * d1 - 2 * m1
-        c = m0
-        r1 = 2.0
-        r2 = 2.0
-        if ti.abs(a) > 1e-300:
-            disc = b * b - 4 * a * c
-            if disc >= 0:
-                sq = ti.sqrt(disc)
-                u = (-b - sq) / (2 * a)
-                v = (-b + sq) / (2 * a)
-                r1 = ti.min(u, v)
-                r2 = ti.max(u, v)
-        elif ti.abs(b) > 1e-300:
-            r1 = -c / b
+        r1, r2 = _ens.hermite_critical_points(d0, m0, d1, m1)
         # bracket of the earliest root, then one root search (one inlined copy)
         lo = 0.0
         hi = -1.0
