@@ -1,6 +1,6 @@
 """Cost of one located crossing, in nanoseconds, for the engine on PYTHONPATH.
 
-    python benchmarks/crossing_cost.py [--members 8000] [--repeat 3] [--lanes 8] [--clock cpu]
+    python benchmarks/crossing_cost.py [--members 8000] [--repeat 3] [--lanes 8] [--clock cpu] [--affine off]
     PYTHONPATH=/path/to/old/checkout python benchmarks/crossing_cost.py   # the "before" figure
 
 Two ensembles of seed 000 (spur000) with the same size, the same steps and
@@ -48,6 +48,8 @@ def main(argv=None):
     ap.add_argument("--lanes", type=int, default=8, help="lane count (0: the one-member-per-thread kernel)")
     ap.add_argument("--clock", choices=("wall", "cpu"), default="wall",
                     help="wall time, or the process's CPU time (with GEARTI_THREADS=1: steadier on a shared machine)")
+    ap.add_argument("--affine", choices=("auto", "off"), default="auto",
+                    help="off: RK4 stages for every smooth step (the piecewise-affine step map disabled)")
     ap.add_argument("--out", default="")
     a = ap.parse_args(argv)
     clock = time.process_time if a.clock == "cpu" else time.perf_counter
@@ -55,12 +57,14 @@ def main(argv=None):
     from gearti.kernels.lanes import run_ensemble_lanes
 
     m = get_model("spur000")
+    # the keyword only where the engine has it, so the script also measures older checkouts
+    aff = {} if a.affine == "auto" else {"affine": False}
     sch = Scheme(steps_per_period=128, transient=0, record=a.periods)
 
     def run(P, x0, pi):
         if a.lanes:
-            return run_ensemble_lanes(m, P, x0, sch, point_index=pi, lanes=a.lanes)
-        return run_ensemble(m, P, x0, sch, point_index=pi, lanes=0)
+            return run_ensemble_lanes(m, P, x0, sch, point_index=pi, lanes=a.lanes, **aff)
+        return run_ensemble(m, P, x0, sch, point_index=pi, lanes=0, **aff)
 
     cross = problem(m, a.members, 0.2)
     smooth = problem(m, a.members, 0.01)

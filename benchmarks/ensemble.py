@@ -9,6 +9,8 @@ first, and the warm-up time is reported) of
 * the Taichi kernel :func:`gearti.kernels.ensemble.run_ensemble`,
 * the lane-grouped Taichi kernel :func:`gearti.kernels.lanes.run_ensemble_lanes`
   (one row per lane count),
+* the same two kernels with the piecewise-affine step map off
+  (``affine=False``: four RK4 stages in every smooth step; rows ``*_rk4stages``),
 * a numba implementation of the same integrator written below (one member
   per ``numba.prange`` iteration; terms tabulated on the half-step grid,
   first-same-as-last RK4, Bezier-hull quick test, Hermite-cubic crossing
@@ -343,6 +345,13 @@ def main(argv=None):
         for L in lane_counts:
             variants[f"taichi_lanes{L}"] = (lambda L_: lambda P_, x_, s_, p_: run_ensemble_lanes(
                 model, P_, x_, s_, point_index=p_, lanes=L_))(L)
+    # the same kernels with the four RK4 stages in every smooth step (the piecewise-affine
+    # step map off): the baseline of that change, in the same run
+    variants["taichi_ensemble_rk4stages"] = lambda P_, x_, s_, p_: run_ensemble(
+        model, P_, x_, s_, point_index=p_, lanes=0, affine=False)
+    for L in lane_counts[:1]:
+        variants[f"taichi_lanes{L}_rk4stages"] = (lambda L_: lambda P_, x_, s_, p_: run_ensemble_lanes(
+            model, P_, x_, s_, point_index=p_, lanes=L_, affine=False))(L)
     # the location-off baselines: RK4 straight through the kinks (scheme.locate
     # = False, sides from the sign of g at each stage): the smooth step's price
     off = dataclasses.replace(scheme, locate=False)
@@ -389,12 +398,12 @@ def main(argv=None):
           f"{scheme.transient}+{scheme.record} periods, event location on, {os.cpu_count()} cores, "
           f"load avg during timing {min(loads):.1f}..{max(loads):.1f}, "
           f"warm-up {'with full compiles' if a.cold else 'may be Taichi offline-cache loads (--cold: full compiles)'}")
-    print(f"{'variant':18s} {'Msteps/s':>10s} {'best s':>8s} {'warm-up s':>10s} {'x numba':>8s} "
+    print(f"{'variant':24s} {'Msteps/s':>10s} {'best s':>8s} {'warm-up s':>10s} {'x numba':>8s} "
           f"{'crossings':>10s} {'|d| vs ens (median)':>20s}")
     nb = rate.get("numba_prange")
     for name in variants:
         ratio = f"{rate[name] / nb:8.2f}" if nb else "       -"
-        print(f"{name:18s} {rate[name] / 1e6:10.1f} {best[name]:8.3f} {warm[name]:10.2f} {ratio} "
+        print(f"{name:24s} {rate[name] / 1e6:10.1f} {best[name]:8.3f} {warm[name]:10.2f} {ratio} "
               f"{agree[name]['crossings']:10d} {agree[name]['max_abs_vs_ensemble_median']:20.2e}")
     for n, r in off_rate.items():
         print(f"{n:26s} {r / 1e6:10.1f} Msteps/s (location off: RK4 through the kinks, order ~2-3); "

@@ -29,7 +29,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .builder import light_compile, pieces, tabulate_terms, use_direct_terms
+from .builder import affine_tables, light_compile, pieces, tabulate_terms, use_affine, use_direct_terms
 
 __all__ = ["run_basin_kernel", "cell_hash", "cell_index", "HASH_PRIMES", "EMPTY", "UNSETTLED"]
 
@@ -57,7 +57,7 @@ def cell_hash(point, cells):
 
 
 @lru_cache(maxsize=None)
-def _build(model, N, max_events, diverge_at, direct=False):
+def _build(model, N, max_events, diverge_at, direct=False, affine=False):
     pc = pieces(model, N, 0, max_events, False, direct)
     ti = pc.ti
     ns, nsf, npar = pc.ns, pc.nsf, pc.npar
@@ -111,7 +111,7 @@ def _build(model, N, max_events, diverge_at, direct=False):
     @ti.kernel
     def run(P: nd, tab: nd, Hs: nd, pt: nd, x0: nd, s0: nd, lo: nd, ih: nd, hkey: nd, hval: nd,
             kreq: nd, sticky: nd, maxp: ti.i32, stop: ti.i32, label: nd, nper: nd, xf: nd, sf: nd, dummy: nd, byg: nd,
-            grid: nd, geo: nd, gix: ti.i32, giy: ti.i32, use_grid: ti.i32, kgrid: ti.i32):
+            grid: nd, geo: nd, gix: ti.i32, giy: ti.i32, use_grid: ti.i32, kgrid: ti.i32, aff: nd):
         for mbr in range(pt.shape[0]):
             q = pt[mbr]
             p = ti.Vector([P[q, i] for i in ti.static(range(npar))], dt=ti.f64)
@@ -133,7 +133,8 @@ def _build(model, N, max_events, diverge_at, direct=False):
                     continue
                 for j in range(N):
                     if lab == UNSETTLED:
-                        x, k1, Y, side, st = pc.step_member(x, k1, Y, side, p, tab, q, j, h, dummy, mbr, -1)
+                        x, k1, Y, side, st = pc.step_member(x, k1, Y, side, p, tab, q, j, h, dummy, mbr, -1,
+                                                                      aff, affine)
                         if st != 0:
                             lab = -1
                         for i in ti.static(range(ns)):
@@ -204,7 +205,7 @@ def _grid_args(label_grid, k_reuse):
 
 def run_basin_kernel(model, P, x0, point_index, table, *, steps_per_period=64, k_settle=4, max_periods=400,
                      early_stop=True, max_events=8, diverge_at=1e6, side0=None, label_grid=None, k_reuse=1,
-                     sticky=None):
+                     sticky=None, affine="auto"):
     """Integrate members until each settles on an attractor of ``table``.
 
     P: (npts, n_params) packed; x0: (nmem, n_state); point_index: (nmem,);
@@ -239,8 +240,10 @@ def run_basin_kernel(model, P, x0, point_index, table, *, steps_per_period=64, k
         side0 = model.initial_side(tuple(x0.T), [P[pi, i] for i in range(model.n_params)]).T
     s0 = np.ascontiguousarray(np.asarray(side0, dtype=np.float64).reshape(nmem, nsf) if nsf else np.zeros((nmem, 1)))
     tab, H = tabulate_terms(model, P, steps_per_period)
-    k = _build(model, int(steps_per_period), int(max_events), float(diverge_at),
-               use_direct_terms(model, P, int(steps_per_period), tab, H))
+    N = int(steps_per_period)
+    aff_on = nsf > 0 and use_affine(model, P.shape[0], N, False, affine)
+    aff = affine_tables(model, P, tab, H, N) if (aff_on and nmem) else np.zeros((1, 1, 1, 1))
+    k = _build(model, N, int(max_events), float(diverge_at), use_direct_terms(model, P, N, tab, H), aff_on)
     out = dict(label=np.zeros(nmem, np.int32), periods=np.zeros(nmem, np.int32), x_final=np.zeros((nmem, ns)),
                side_final=np.zeros((nmem, max(nsf, 1))), by_reuse=np.zeros(nmem, np.int32))
     keys = np.ascontiguousarray(table["keys"], dtype=np.int32)
@@ -258,7 +261,7 @@ def run_basin_kernel(model, P, x0, point_index, table, *, steps_per_period=64, k
             k(P, tab, H, pi, x0, s0, np.ascontiguousarray(table["lo"], dtype=np.float64),
               np.ascontiguousarray(table["inv_h"], dtype=np.float64), keys, vals, kreq, stk, int(max_periods),
               1 if early_stop else 0, out["label"], out["periods"], out["x_final"], out["side_final"],
-              np.zeros((1, 1, max(nsf, 1), 2), dtype=np.int32), out["by_reuse"], *_grid_args(label_grid, k_reuse))
+              np.zeros((1, 1, max(nsf, 1), 2), dtype=np.int32), out["by_reuse"], *_grid_args(label_grid, k_reuse), aff)
     out["side_final"] = out["side_final"][:, :nsf]
     out["member_steps"] = int(out["periods"].astype(np.int64).sum()) * int(steps_per_period)
     return out

@@ -17,6 +17,10 @@ the model-dependent functions that the ensemble, lane and basin kernels
   declares ``term_interpolation = "direct"``);
 * ``rk4``: one RK4 step (first stage given: first-same-as-last) with the
   tangent columns;
+* ``affine_step``: the same RK4 step for a model whose right-hand side is
+  affine in the state on each side of its surfaces (``affine_state``): one
+  matrix-vector product with the step's map from a table
+  (:func:`affine_tables`, see "Piecewise-affine models" below);
 * ``hull_fails``: the Bezier-hull no-crossing test of a step;
 * ``first_negative``: the earliest root of a Hermite cubic in (0, 1]
   (interior-extremum candidates, then Newton from regula falsi);
@@ -45,6 +49,21 @@ one Newton correction. With tangents (Jacobian jumps at the crossing) and
 in ``exact`` mode every update is a recomputed sub-step, and ``exact``
 also evaluates the model's terms directly: the algorithm of
 :mod:`gearti.integrate` step for step.
+
+Piecewise-affine models. Where ``f(x) = A(t, side) x + b(t, side)`` (seed
+000's and seed 003's single-DOF pairs: backlash dead zone, time-varying
+stiffness), one RK4 step on fixed sides is the affine map ``x -> M x + v``
+and the tangent step is ``Y -> M Y``, with ``M`` and ``v`` depending only on
+the parameter point, the step index ``j`` in the period and the side flags.
+:func:`affine_tables` computes them once per run with the kernels' own RK4
+piece (applied to the zero state and the unit vectors), for every
+combination of side flags, and the smooth step of every kernel becomes one
+``M x + v`` (4 multiply-adds for 2 states against RK4's four stages). The
+result is RK4's to rounding (not to the bit: the sums are associated
+differently). :func:`use_affine` decides: the model declares
+``affine_state = True`` (the conformance test checks it on random states),
+the table has at most ``AFFINE_MAX_COEFS`` numbers per step, at most
+``AFFINE_MAX_BYTES`` in all, and the run is not ``exact``.
 """
 
 import math
@@ -56,7 +75,7 @@ import numpy as np
 from . import init, ti_ops
 from ..integrate import NEWTON_ITERS, THETA_MIN, FLAG_DIVERGED, FLAG_EVENTS, FLAG_NONFINITE
 
-__all__ = ["pieces", "tabulate_terms", "prepare", "outputs", "finish", "LAGRANGE_NODES", "lagrange_weights", "interpolation_error", "use_direct_terms", "INTERP_TOL", "light_compile", "LIGHT_COMPILE_SIZE"]
+__all__ = ["pieces", "tabulate_terms", "use_affine", "affine_tables", "AFFINE_MAX_COEFS", "AFFINE_MAX_BYTES", "prepare", "outputs", "finish", "LAGRANGE_NODES", "lagrange_weights", "interpolation_error", "use_direct_terms", "INTERP_TOL", "light_compile", "LIGHT_COMPILE_SIZE"]
 
 ROOT_ITERS = 12      # safeguarded Newton iterations on the Hermite cubic
 NEWTON_STOP = 1e-14  # true-step Newton stops below this fraction of the remaining step
@@ -89,6 +108,51 @@ def tabulate_terms(model, P: np.ndarray, N: int) -> tuple[np.ndarray, np.ndarray
     cols = model.terms(np_ops, t, plist)
     tab = np.stack([np.broadcast_to(np.asarray(c, dtype=np.float64), t.shape) for c in cols], axis=-1)
     return np.ascontiguousarray(tab), np.ascontiguousarray(H)
+
+
+AFFINE_MAX_COEFS = 64          # numbers per step of the affine table (2^n_surfaces (n^2 + n)) above which RK4 stays
+AFFINE_MAX_BYTES = 256 << 20   # largest affine table of one run (spur000, N = 128: 24.6 kB per point)
+
+
+def affine_size(model) -> int:
+    """Numbers per step of a model's affine table: ``2^n_surfaces`` side
+    combinations times ``M`` (n x n) and ``v`` (n)."""
+    return (2 ** model.n_surfaces) * (model.n_state ** 2 + model.n_state)
+
+
+def use_affine(model, npts: int, N: int, exact: bool = False, affine="auto") -> bool:
+    """Whether the smooth steps of a run use the piecewise-affine step map.
+
+    ``affine``: ``"auto"`` (the rule in the module docstring), ``False``
+    (always RK4 stages), ``True`` (required: refused with the reason when the
+    model or the run does not allow it)."""
+    if affine is False or affine == "off":
+        return False
+    why = None
+    if not getattr(model, "affine_state", False):
+        why = f"model {model.name!r} does not declare affine_state"
+    elif exact:
+        why = "exact mode recomputes every step"
+    elif affine_size(model) > AFFINE_MAX_COEFS:
+        why = f"its table has {affine_size(model)} numbers per step (at most {AFFINE_MAX_COEFS})"
+    elif npts * N * affine_size(model) * 8 > AFFINE_MAX_BYTES:
+        why = (f"the table would take {npts * N * affine_size(model) * 8 / 2**20:.0f} MiB "
+               f"(at most {AFFINE_MAX_BYTES >> 20} MiB: fewer parameter points per call)")
+    if why and affine is True:
+        raise ValueError(f"affine = True, but the affine step cannot be used: {why}")
+    return why is None
+
+
+def affine_tables(model, P: np.ndarray, tab: np.ndarray, H: np.ndarray, N: int) -> np.ndarray:
+    """The step maps of a piecewise-affine model, (npts, N, 2^n_surfaces, n^2 + n):
+    for point q, step j and side combination c (bit k set: side k = +1),
+    ``[..., i n + m]`` is ``M[i, m]`` and ``[..., n^2 + i]`` is ``v[i]`` of the RK4
+    step ``x -> M x + v`` on the half-step table ``tab`` (from :func:`tabulate_terms`).
+    Computed by the kernels' RK4 piece, in parallel over points and steps."""
+    aff = np.zeros((P.shape[0], N, 2 ** model.n_surfaces, model.n_state ** 2 + model.n_state))
+    if P.shape[0]:
+        pieces(model, N, 0, 1).affine_kernel(tab, P, H, aff)
+    return aff
 
 
 LIGHT_COMPILE_SIZE = 64  # n_state * n_surfaces above which a kernel compiles without Taichi's whole-kernel passes
@@ -607,15 +671,101 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
         return xo, fo, Yo, side, status
 
     @ti.func
-    def step_member(x, k1, Y, side, p, tab: ti.template(), q, j, h, cross: ti.template(), mbr, rec):
-        """Step j of one member: RK4 on the table, hull test, crossing path if needed."""
-        x1, Y1 = rk4(x, k1, Y, row(tab, q, 2 * j), row(tab, q, 2 * j + 1), row(tab, q, 2 * j + 2), side, p, h)
+    def step_member(x, k1, Y, side, p, tab: ti.template(), q, j, h, cross: ti.template(), mbr, rec,
+                    aff: ti.template(), affine: ti.template()):
+        """Step j of one member: RK4 on the table (or its affine map, ``affine``),
+        hull test, crossing path if needed."""
+        x1, Y1 = x, Y
+        if S(affine):
+            x1, Y1 = affine_step(aff, q, j, side, x, Y)
+        else:
+            x1, Y1 = rk4(x, k1, Y, row(tab, q, 2 * j), row(tab, q, 2 * j + 1), row(tab, q, 2 * j + 2), side, p, h)
         f1 = frhs(x1, row(tab, q, 2 * j + 2), side, p)
         st = 0
         if S(nsf > 0):
             if hull_fails(x, k1, x1, f1, side, p, h) == 1:
                 x1, f1, Y1, side, st = crossing_path(x, k1, x1, f1, Y, Y1, side, p, tab, q, j, h, cross, mbr, rec)
         return x1, f1, Y1, side, st
+
+    ncombo = 2 ** nsf
+    naff = ns * ns + ns
+
+    @ti.func
+    def combo_of(side):
+        """Index of a side-flag combination in the affine table (bit k: side k > 0)."""
+        cb = 0
+        for k in S(range(nsf)):
+            cb += ti.select(side[k] > 0.0, 1 << k, 0)
+        return cb
+
+    @ti.func
+    def affine_step(aff: ti.template(), q, j, side, x, Y):
+        """RK4 step j of a piecewise-affine model from its table: M x + v, M Y."""
+        cb = combo_of(side)
+        xn = ti.Vector([aff[q, j, cb, ns * ns + _i] for _i in S(range(ns))], dt=ti.f64)
+        for i, m in S(ti.ndrange(ns, ns)):
+            xn[i] += aff[q, j, cb, i * ns + m] * x[m]
+        Yn = Y
+        if S(ntan > 0):
+            for i, c in S(ti.ndrange(ns, nY)):
+                acc = 0.0
+                for m in S(range(ns)):
+                    acc += aff[q, j, cb, i * ns + m] * Y[m, c]
+                Yn[i, c] = acc
+        return xn, Yn
+
+    @ti.func
+    def affine_row(aff: ti.template(), q, j):
+        """Every side combination's map of step j (ncombo x naff), read once for a lane group."""
+        return ti.Matrix([[aff[q, j, _c, _i] for _i in S(range(naff))] for _c in S(range(ncombo))], dt=ti.f64)
+
+    def _pick(AR, side, i, k, base):
+        # the coefficient i of the combination given by the side flags, as a tree of selects
+        # (trace time): the same instructions for every lane of a group, no gathered loads
+        if k < 0:
+            return AR[base][i]
+        return ti.select(side[k], _pick(AR, side, i, k - 1, base | (1 << k)), _pick(AR, side, i, k - 1, base))
+
+    @ti.func
+    def affine_apply(AR, side, x, Y):
+        """:func:`affine_step` from a row read by :func:`affine_row` (lane kernel)."""
+        A = [[AR[_c, _i] for _i in S(range(naff))] for _c in S(range(ncombo))]
+        up = [side[_k] > 0.0 for _k in S(range(nsf))]
+        xn = ti.Vector([_pick(A, up, ns * ns + _i, nsf - 1, 0) for _i in S(range(ns))], dt=ti.f64)
+        for i, m in S(ti.ndrange(ns, ns)):
+            xn[i] += _pick(A, up, i * ns + m, nsf - 1, 0) * x[m]
+        Yn = Y
+        if S(ntan > 0):
+            for i, c in S(ti.ndrange(ns, nY)):
+                acc = 0.0
+                for m in S(range(ns)):
+                    acc += _pick(A, up, i * ns + m, nsf - 1, 0) * Y[m, c]
+                Yn[i, c] = acc
+        return xn, Yn
+
+    @ti.kernel
+    def affine_kernel(tab: ti.types.ndarray(), P: ti.types.ndarray(), Hs: ti.types.ndarray(),
+                      aff: ti.types.ndarray()):
+        # the kernels' own RK4 piece on the zero state (v) and the unit vectors (M e_m + v)
+        for q, j, cb in ti.ndrange(aff.shape[0], aff.shape[1], aff.shape[2]):
+            p = ti.Vector([P[q, i] for i in S(range(npar))], dt=ti.f64)
+            h = Hs[q]
+            sd = ti.Vector([0.0 for _k in S(range(nsv))], dt=ti.f64)
+            for k in S(range(nsf)):
+                sd[k] = ti.select((cb >> k) & 1 == 1, 1.0, -1.0)
+            c0, ch, c1 = row(tab, q, 2 * j), row(tab, q, 2 * j + 1), row(tab, q, 2 * j + 2)
+            Y0 = ti.Matrix([[0.0 for _c in S(range(nY))] for _i in S(range(ns))], dt=ti.f64)
+            z = ti.Vector([0.0 for _i in S(range(ns))], dt=ti.f64)
+            v, _y = rk4(z, frhs(z, c0, sd, p), Y0, c0, ch, c1, sd, p, h)
+            for i in S(range(ns)):
+                aff[q, j, cb, ns * ns + i] = v[i]
+            for m in range(ns):
+                e = ti.Vector([0.0 for _i in S(range(ns))], dt=ti.f64)
+                for i in S(range(ns)):
+                    e[i] = ti.select(i == m, 1.0, 0.0)
+                xe, _y2 = rk4(e, frhs(e, c0, sd, p), Y0, c0, ch, c1, sd, p, h)
+                for i in S(range(ns)):
+                    aff[q, j, cb, i * ns + m] = xe[i] - v[i]
 
     @ti.func
     def health(x, fl, diverge_at):
@@ -635,4 +785,5 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
         gk=gk, rk=rk, row=row, terms_in_step=terms_in_step, rk4=rk4, rk4_plain=rk4_plain, side_of=side_of,
         plain_step=plain_step,
         hull_fails=hull_fails, first_negative=first_negative, cross_apply=cross_apply,
-        crossing_path=crossing_path, step_member=step_member, health=health, direct=direct)
+        crossing_path=crossing_path, step_member=step_member, health=health, direct=direct,
+        affine_step=affine_step, affine_row=affine_row, affine_apply=affine_apply, affine_kernel=affine_kernel, ncombo=ncombo, naff=naff)

@@ -25,20 +25,21 @@ from functools import lru_cache
 
 import numpy as np
 
-from .builder import finish, light_compile, outputs, pieces, prepare, tabulate_terms, use_direct_terms
+from .builder import affine_tables, finish, light_compile, outputs, pieces, prepare, tabulate_terms, use_affine, use_direct_terms
 
 __all__ = ["run_ensemble", "tabulate_terms"]
 
 
 @lru_cache(maxsize=None)
-def _build(model, N, ntan, locate, max_events, diverge_at, exact=False, direct=False, mono_all=False):
+def _build(model, N, ntan, locate, max_events, diverge_at, exact=False, direct=False, mono_all=False, affine=False):
     """The kernel for ``N`` steps per period; the transient and recorded
     periods are run-time arguments, so one compile serves every count (as
     compile-time constants the suite compiled ~40 spur000 variants that
     differed only in them, 4-6 s each cold; results are the same to the bit
     for spur000 and seeds 003/002, to rounding, 4e-15, for bearing004).
     ``mono_all``: the monodromy of every recorded period into ``mono``
-    (nmem, record, n, n), else the last period's into ``mono`` (nmem, n, n)."""
+    (nmem, record, n, n), else the last period's into ``mono`` (nmem, n, n).
+    ``affine``: smooth steps from the table ``aff`` of :func:`affine_tables`."""
     pc = pieces(model, N, ntan, max_events, exact, direct)
     ti = pc.ti
     ns, nsf, npar = pc.ns, pc.nsf, pc.npar
@@ -73,7 +74,7 @@ def _build(model, N, ntan, locate, max_events, diverge_at, exact=False, direct=F
 
     @ti.kernel
     def run(P: nd, tab: nd, Hs: nd, pt: nd, x0: nd, s0: nd, strobe: nd, cross: nd, xmin: nd, xmax: nd,
-            flag: nd, lle: nd, xf: nd, sf: nd, mono: nd, ntr: ti.i32, M: ti.i32):
+            flag: nd, lle: nd, xf: nd, sf: nd, mono: nd, aff: nd, ntr: ti.i32, M: ti.i32):
         for mbr in range(pt.shape[0]):
             q = pt[mbr]
             p = ti.Vector([P[q, i] for i in S(range(npar))], dt=ti.f64)
@@ -95,7 +96,8 @@ def _build(model, N, ntan, locate, max_events, diverge_at, exact=False, direct=F
                     for j in range(N):
                         if fl == 0:
                             if S(locate or nsf == 0):
-                                x, k1, Y, side, fl = pc.step_member(x, k1, Y, side, p, tab, q, j, h, cross, mbr, rec)
+                                x, k1, Y, side, fl = pc.step_member(x, k1, Y, side, p, tab, q, j, h, cross, mbr, rec,
+                                                                          aff, affine)
                             else:
                                 x, Y, side = pc.plain_step(x, Y, side, p, tab, q, j, h, cross, mbr, rec)
                             fl = pc.health(x, fl, diverge_at)
@@ -128,7 +130,7 @@ LANES_AUTO_MIN_STEPS = 2e9
 
 
 def run_ensemble(model, P: np.ndarray, x0: np.ndarray, scheme, point_index: np.ndarray | None = None,
-                 side0: np.ndarray | None = None, lanes="auto", monodromies: bool = False) -> dict:
+                 side0: np.ndarray | None = None, lanes="auto", monodromies: bool = False, affine="auto") -> dict:
     """Integrate an ensemble with the Taichi kernel.
 
     P: (npts, n_params) packed parameters; x0: (nmem, n_state) initial
@@ -149,6 +151,11 @@ def run_ensemble(model, P: np.ndarray, x0: np.ndarray, scheme, point_index: np.n
     reset at every period start; the monodromy over periods a..b is the
     product ``M_b ... M_a``); needs ``scheme.tangent == n_state``, runs on
     this kernel (not the lane kernel).
+
+    affine: ``"auto"`` takes the smooth steps of a piecewise-affine model
+    (``affine_state``) from its step maps (:func:`gearti.kernels.builder.use_affine`:
+    RK4's results to rounding, one matrix-vector product a step); ``False``
+    runs the four RK4 stages; ``True`` requires the maps.
     """
     P, x0, point_index, side0, ntan = prepare(model, P, x0, scheme, point_index, side0)
     nmem = x0.shape[0]
@@ -163,18 +170,20 @@ def run_ensemble(model, P: np.ndarray, x0: np.ndarray, scheme, point_index: np.n
         if L:
             from .lanes import run_ensemble_lanes
 
-            return run_ensemble_lanes(model, P, x0, scheme, point_index, side0, lanes=int(L))
+            return run_ensemble_lanes(model, P, x0, scheme, point_index, side0, lanes=int(L), affine=affine)
     N, M = scheme.steps_per_period, scheme.record
     tab, H = tabulate_terms(model, P, N)
+    aff_on = bool(scheme.locate) and model.n_surfaces > 0 and use_affine(model, P.shape[0], N, False, affine)
+    aff = affine_tables(model, P, tab, H, N) if (aff_on and nmem) else np.zeros((1, 1, 1, 1))
     k = _build(model, N, ntan, bool(scheme.locate), scheme.max_events, float(scheme.diverge_at),
-               False, use_direct_terms(model, P, N, tab, H), bool(monodromies))
+               False, use_direct_terms(model, P, N, tab, H), bool(monodromies), aff_on)
     nsf = model.n_surfaces
     out = outputs(model, nmem, scheme, ntan)
     mono = np.zeros((nmem, M, model.n_state, model.n_state)) if monodromies else out["monodromy"]
     if nmem:
         with light_compile(model):
             k(P, tab, H, point_index, x0, side0 if nsf else np.zeros((nmem, 1)), out["strobe"], out["crossings"],
-              out["xmin"], out["xmax"], out["flag"], out["lle"], out["x_final"], out["side_final"], mono,
+              out["xmin"], out["xmax"], out["flag"], out["lle"], out["x_final"], out["side_final"], mono, aff,
               int(scheme.transient), int(M))
     if monodromies:
         out["monodromy_periods"] = mono

@@ -34,7 +34,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .builder import finish, light_compile, outputs, pieces, prepare, tabulate_terms, use_direct_terms
+from .builder import affine_tables, finish, light_compile, outputs, pieces, prepare, tabulate_terms, use_affine, use_direct_terms
 
 __all__ = ["run_ensemble_lanes", "group_members", "DEFAULT_LANES"]
 
@@ -69,7 +69,7 @@ def group_members(point_index: np.ndarray, L: int):
 
 
 @lru_cache(maxsize=None)
-def _build(model, N, ntan, locate, max_events, diverge_at, L, exact, direct=False):
+def _build(model, N, ntan, locate, max_events, diverge_at, L, exact, direct=False, affine=False):
     # the transient and recorded periods are run-time values (one compiled kernel
     # serves every run length); the steps per period stay a compile-time constant:
     # read from the table at run time, the smooth lane step cost 1.4x
@@ -194,7 +194,7 @@ def _build(model, N, ntan, locate, max_events, diverge_at, L, exact, direct=Fals
     @ti.kernel
     def run(P: nd, tab: nd, Hs: nd, gpt: nd, gmem: nd, gact: nd, x0: nd, s0: nd, strobe: nd, cross: nd,
             xmin: nd, xmax: nd, flag: nd, lle: nd, xf: nd, sf: nd, mono: nd,
-            wx: nd, wk: nd, wx1: nd, wf1: nd, wside: nd, wY: nd, wY1: nd, wst: nd, diag: nd, ntr: ti.i32):
+            wx: nd, wk: nd, wx1: nd, wf1: nd, wside: nd, wY: nd, wY1: nd, wst: nd, diag: nd, aff: nd, ntr: ti.i32):
         M = strobe.shape[1]  # recorded periods
         for g in range(gpt.shape[0]):
             q = gpt[g]
@@ -228,6 +228,9 @@ def _build(model, N, ntan, locate, max_events, diverge_at, L, exact, direct=Fals
                     # the smooth step of every lane, branch-free and inline: as a ti.func returning
                     # the lane matrices it ran 2x slower (benchmarks/crossing_cost.py, smooth rows)
                     c0, ch, c1 = pc.row(tab, q, 2 * j), pc.row(tab, q, 2 * j + 1), pc.row(tab, q, 2 * j + 2)
+                    AR = ti.Matrix.zero(ti.f64, pc.ncombo, pc.naff)
+                    if S(affine):
+                        AR = pc.affine_row(aff, q, j)
                     X1 = ti.Matrix.zero(ti.f64, L, ns)
                     F1 = ti.Matrix.zero(ti.f64, L, ns)
                     Y1 = Yl
@@ -237,7 +240,11 @@ def _build(model, N, ntan, locate, max_events, diverge_at, L, exact, direct=Fals
                         k1 = lane(K1, l, ns)
                         sd = lane(S_, l, nsf)
                         if S(locate or nsf == 0):
-                            x1, y1 = pc.rk4(x, k1, lane_Y(Yl, l), c0, ch, c1, sd, p, h)
+                            x1, y1 = x, lane_Y(Yl, l)
+                            if S(affine):  # piecewise-affine model: the step's map from the table
+                                x1, y1 = pc.affine_apply(AR, sd, x, y1)
+                            else:
+                                x1, y1 = pc.rk4(x, k1, y1, c0, ch, c1, sd, p, h)
                             f1 = pc.frhs(x1, c1, sd, p)
                             if S(nsf > 0):
                                 # the hull test inline (as a ti.func call it cost 1.3x here); compare and
@@ -310,7 +317,7 @@ def _build(model, N, ntan, locate, max_events, diverge_at, L, exact, direct=Fals
 
 def run_ensemble_lanes(model, P: np.ndarray, x0: np.ndarray, scheme, point_index: np.ndarray | None = None,
                        side0: np.ndarray | None = None, lanes: int = DEFAULT_LANES, exact: bool = False,
-                       diagnostics: bool = False) -> dict:
+                       diagnostics: bool = False, affine="auto") -> dict:
     """Integrate an ensemble with the lane-vectorized kernel.
 
     Same arguments and returned dict as
@@ -319,6 +326,7 @@ def run_ensemble_lanes(model, P: np.ndarray, x0: np.ndarray, scheme, point_index
     refined by recomputed sub-steps with the model's direct terms (the
     algorithm of :mod:`gearti.integrate`). ``diagnostics``: add
     ``lane_steps_located`` (lane-steps sent to the crossing path).
+    ``affine``: as in :func:`~gearti.kernels.ensemble.run_ensemble`.
     """
     P, x0, point_index, side0, ntan = prepare(model, P, x0, scheme, point_index, side0)
     nmem = x0.shape[0]
@@ -331,8 +339,10 @@ def run_ensemble_lanes(model, P: np.ndarray, x0: np.ndarray, scheme, point_index
     out = outputs(model, nmem, scheme, ntan)
     diag = None
     if nmem:
+        aff_on = bool(scheme.locate) and nsf > 0 and use_affine(model, P.shape[0], N, bool(exact), affine)
+        aff = affine_tables(model, P, tab, H, N) if aff_on else np.zeros((1, 1, 1, 1))
         k = _build(model, N, ntan, bool(scheme.locate), scheme.max_events, float(scheme.diverge_at), L, bool(exact),
-                   use_direct_terms(model, P, N, tab, H))
+                   use_direct_terms(model, P, N, tab, H), aff_on)
         gpt, gmem, gact = group_members(point_index, L)
         ng = gpt.shape[0]
         nY = max(ntan, 1)
@@ -343,7 +353,7 @@ def run_ensemble_lanes(model, P: np.ndarray, x0: np.ndarray, scheme, point_index
         with light_compile(model, lanes=True):
             k(P, tab, H, gpt, gmem, gact, x0, side0 if nsf else np.zeros((nmem, 1)), out["strobe"],
               out["crossings"], out["xmin"], out["xmax"], out["flag"], out["lle"], out["x_final"], out["side_final"],
-              out["monodromy"], *w, diag, int(scheme.transient))
+              out["monodromy"], *w, diag, aff, int(scheme.transient))
     out = finish(model, out, ntan)
     if diagnostics and diag is not None:
         out["lane_steps_located"] = int(diag[:, 0].sum())

@@ -140,6 +140,11 @@ class GearModel:
     # (None: all of them). A model whose force jumps at a switch (e.g. a
     # damping force switched off at separation) lists only the others.
     continuous_surfaces: tuple | None = None
+    # the right-hand side is affine in the state on each side of the surfaces,
+    # f = A(t, side, p) x + b(t, side, p): the kernels then take each smooth RK4
+    # step as its map x -> M x + v from a table (gearti.kernels.builder, "Piecewise-
+    # affine models"). The conformance test checks the claim on random states.
+    affine_state: bool = False
     # accuracy floor of the fixed RK4 step h = period / steps_per_period, in
     # model time: a spec is refused above step_limit and its archive flagged
     # (attribute accuracy_warning) above step_warn. For models in time

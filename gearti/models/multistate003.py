@@ -149,6 +149,7 @@ class MultiState003(GearModel):
     surfaces = ("X=+D", "X=-D")
     # Sigma_p: onsets of drive-side contact, Sigma_q: onsets of back-side contact
     npq_surfaces = ((0, -1), (1, -1))
+    affine_state = True  # linear in (X, V) on each side of the gap: steps by table (gearti.kernels.builder)
     # the contact force jumps by xi*V (times the friction factor) when the
     # teeth separate, so the field is discontinuous at both surfaces
     continuous_surfaces = ()

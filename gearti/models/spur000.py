@@ -76,6 +76,7 @@ class Spur000(GearModel):
     # n-p-q: p counts X=+D crossings leaving drive-side contact (g0 decreasing),
     # q counts X=-D crossings entering back-side contact (g1 decreasing).
     npq_surfaces = ((0, -1), (1, -1))
+    affine_state = True  # linear in (X, V) on each side of the gap: steps by table (gearti.kernels.builder)
 
     def period(self, pdict):
         return 2.0 * math.pi / pdict["w"]

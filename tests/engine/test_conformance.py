@@ -103,6 +103,40 @@ def test_field_continuous_across_non_impact_surfaces(name):
         np.testing.assert_allclose(f1, f2, atol=1e-12)
 
 
+def affine_defect(m, seed=0, trials=3):
+    """Largest relative defect of f(a x + (1 - a) y) = a f(x) + (1 - a) f(y) over random
+    states x, y, weights a (also outside [0, 1]), three times and every side combination:
+    rounding for a right-hand side affine in the state, O(1) for a nonlinear one."""
+    import itertools
+
+    rng = np.random.default_rng(seed)
+    plist = list(m.pack(m.defaults()))
+    worst = 0.0
+    for t in (0.1, 0.37, 1.3):
+        c = m.terms(np_ops, t, plist)
+        for sd in itertools.product((-1.0, 1.0), repeat=m.n_surfaces):
+            f = lambda y: np.array(m.rhs(np_ops, list(y), c, np.array(sd), plist), dtype=float)
+            for _ in range(trials):
+                x, y, a = _sample_state(m, rng), _sample_state(m, rng), rng.uniform(-2.0, 2.0)
+                d = f(a * x + (1 - a) * y) - (a * f(x) + (1 - a) * f(y))
+                worst = max(worst, float(np.abs(d).max() / (1.0 + np.abs(f(x)).max() + np.abs(f(y)).max())))
+    return worst
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_affine_state_claim(name):
+    """A model declaring ``affine_state`` (its smooth steps then come from step maps,
+    gearti.kernels.builder) is affine in the state on every side combination; the
+    same check finds the nonlinearity of a model that does not declare it where it has
+    one (planetary001's tooth-separation law: defect ~0.07)."""
+    m = get_model(name)
+    d = affine_defect(m)
+    if m.affine_state:
+        assert d < 1e-13, f"{name} declares affine_state but f is not affine in x (defect {d:.1e})"
+    elif name.startswith("planetary001") or name == "bearing004":
+        assert d > 1e-3
+
+
 @pytest.mark.parametrize("name", MODELS)
 def test_taichi_path_equals_numpy_path(name):
     m = get_model(name)
@@ -176,7 +210,9 @@ def test_kernel_with_derived_tangents_equals_hand_written():
     P = m.pack(dict(w=np.array([0.8, 1.5]), kc1=0.1))
     x0 = np.array([[0.5, 0.0], [-0.4, 0.3]])
     sch = Scheme(steps_per_period=64, transient=3, record=2, tangent=2)
-    a, b = run_ensemble(m, P, x0, sch), run_ensemble(d, P, x0, sch)
+    # affine=False: the RK4 stages call the tangent map (the affine step map would carry the
+    # tangents by its own matrix and the two jvps would not be compared)
+    a, b = run_ensemble(m, P, x0, sch, affine=False), run_ensemble(d, P, x0, sch, affine=False)
     assert a["crossings"].sum() > 4
     np.testing.assert_allclose(b["monodromy"], a["monodromy"], rtol=0, atol=1e-12)
     np.testing.assert_allclose(b["strobe"], a["strobe"], rtol=0, atol=1e-14)
