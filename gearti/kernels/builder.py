@@ -81,6 +81,7 @@ ROOT_ITERS = 12      # safeguarded Newton iterations on the Hermite cubic
 NEWTON_STOP = 1e-14  # true-step Newton stops below this fraction of the remaining step
 NEWTON_EXTRAP = 1e-6  # smaller Newton updates are applied to first order (no further sub-step)
 TANGENT_UNROLL = 2   # tangent columns unrolled at trace time; more run in a loop
+STAGE_LOOP_STATES = 10  # from this many states the RK4 stages run in a loop (the model inlined once: compile time)
 LAGRANGE_NODES = (-2, -1, 0, 1, 2, 3)  # half-step table rows around step j (row 2j + m)
 
 
@@ -381,7 +382,49 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
         return Yn
 
     @ti.func
+    def rk4_looped(x, k1, Y, c0, ch, c1, side, p, h):
+        """:func:`rk4` with its stages in a runtime loop, so the model's right-hand side
+        and tangent are inlined once each instead of three and four times: the kernel
+        of a many-state model compiles in a fraction of the time. The same operations
+        in the same order (the sums start from an exact zero, the weights 1 and 2 are
+        exact)."""
+        acc = ti.Vector([0.0 for _i in S(range(ns))], dt=ti.f64)
+        accY = ti.Matrix([[0.0 for _j in S(range(nY))] for _i in S(range(ns))], dt=ti.f64)
+        xs = x
+        Ys = Y
+        for st in range(4):
+            c = ch
+            if st == 0:
+                c = c0
+            elif st == 3:
+                c = c1
+            k = k1
+            if st > 0:
+                k = frhs(xs, c, side, p)
+            w = 2.0
+            if st == 0 or st == 3:
+                w = 1.0
+            a = 0.5 * h
+            if st == 2:
+                a = h
+            acc += w * k
+            if S(ntan > 0):
+                for j in range(ntan):
+                    lj = fjvp(xs, ti.Vector([Ys[i, j] for i in S(range(ns))], dt=ti.f64), c, side, p)
+                    for i in S(range(ns)):
+                        accY[i, j] += w * lj[i]
+                        Ys[i, j] = Y[i, j] + a * lj[i]
+            xs = x + a * k
+        xn = x + h / 6.0 * acc
+        Yn = Y
+        if S(ntan > 0):
+            Yn = Y + h / 6.0 * accY
+        return xn, Yn
+
+    @ti.func
     def rk4(x, k1, Y, c0, ch, c1, side, p, h):
+        if S(ns >= STAGE_LOOP_STATES):
+            return rk4_looped(x, k1, Y, c0, ch, c1, side, p, h)
         x2 = x + 0.5 * h * k1
         k2 = frhs(x2, ch, side, p)
         x3 = x + 0.5 * h * k2

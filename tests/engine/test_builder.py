@@ -106,6 +106,34 @@ def test_full_tangent_loop_liouville_on_a_many_state_model():
     assert np.all(errs[0] / errs[1] > 10), errs   # RK4 of the variational equations: order ~4
 
 
+def test_stage_loop_equals_unrolled_stages_and_keeps_liouville(monkeypatch):
+    """A 12-state chain (at least STAGE_LOOP_STATES: RK4 stages in a runtime loop,
+    the model inlined once): the same strobes and tangent as the unrolled stages
+    (the constant patched above 12 for a second model object) to rounding, and the
+    full monodromy of a period has Liouville's determinant exp(-2 xi (n/2) T) through the gap."""
+    from gearti.kernels import builder
+    from gearti.kernels.ensemble import run_ensemble
+    from gearti.models.synthetic import chain_model
+
+    assert 12 >= builder.STAGE_LOOP_STATES
+    P = chain_model(12).pack(dict(w=np.array([0.8, 1.3]), ks=0.7))
+    x0 = np.zeros((2, 12))
+    x0[0, 0], x0[1, 0], x0[1, 3] = 0.6, -0.5, 0.3
+    sch = Scheme(steps_per_period=128, transient=0, record=3, tangent=1)
+    looped = run_ensemble(chain_model(12), P, x0, sch)
+    monkeypatch.setattr(builder, "STAGE_LOOP_STATES", 100)
+    unrolled = run_ensemble(chain_model(12), P, x0, sch)
+    assert looped["crossings"].sum() > 0
+    np.testing.assert_array_equal(looped["crossings"], unrolled["crossings"])
+    np.testing.assert_allclose(looped["strobe"], unrolled["strobe"], rtol=0, atol=1e-13)
+    np.testing.assert_allclose(looped["lle"], unrolled["lle"], rtol=0, atol=1e-13)
+    monkeypatch.undo()
+    r = run_ensemble(chain_model(12), P, x0, Scheme(steps_per_period=256, transient=0, record=3, tangent=12))
+    err = [abs(np.linalg.det(r["monodromy"][i]) / math.exp(-2 * 0.05 * 6 * 2 * math.pi / w) - 1)
+           for i, w in enumerate((0.8, 1.3))]
+    assert max(err) < 1e-6, err
+
+
 def test_impact_crossings_keep_order_four():
     """Seed 003 impacts (restitution R = 0.9 at contact onset: the crossing
     resets the state): Poincare error against the tight scipy flow falls at
