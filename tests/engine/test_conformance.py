@@ -105,16 +105,19 @@ def test_field_continuous_across_non_impact_surfaces(name):
 
 def affine_defect(m, seed=0, trials=3):
     """Largest relative defect of f(a x + (1 - a) y) = a f(x) + (1 - a) f(y) over random
-    states x, y, weights a (also outside [0, 1]), three times and every side combination:
+    states x, y, weights a (also outside [0, 1]), three times and the side combinations:
     rounding for a right-hand side affine in the state, O(1) for a nonlinear one."""
     import itertools
 
     rng = np.random.default_rng(seed)
     plist = list(m.pack(m.defaults()))
     worst = 0.0
+    # every side combination up to 4 surfaces, 16 random ones beyond (planetary001p has 2^16)
+    combos = (list(itertools.product((-1.0, 1.0), repeat=m.n_surfaces)) if m.n_surfaces <= 4
+              else [tuple(rng.choice([-1.0, 1.0], m.n_surfaces)) for _ in range(16)])
     for t in (0.1, 0.37, 1.3):
         c = m.terms(np_ops, t, plist)
-        for sd in itertools.product((-1.0, 1.0), repeat=m.n_surfaces):
+        for sd in combos:
             f = lambda y: np.array(m.rhs(np_ops, list(y), c, np.array(sd), plist), dtype=float)
             for _ in range(trials):
                 x, y, a = _sample_state(m, rng), _sample_state(m, rng), rng.uniform(-2.0, 2.0)
