@@ -16,7 +16,10 @@ the model-dependent functions that the ensemble, lane and basin kernels
   harmonics need N >= 256), else the model's ``terms`` (also when the model
   declares ``term_interpolation = "direct"``);
 * ``rk4``: one RK4 step (first stage given: first-same-as-last) with the
-  tangent columns;
+  tangent columns; for models with at least ``STAGE_LOOP_STATES`` states its
+  stages run in a runtime loop (``rk4_looped``: the model's right-hand side
+  and tangent inlined once, not three and four times; bearing004's kernel
+  compiles in 4 s instead of 16 s, runs within 5 %);
 * ``affine_step``: the same RK4 step for a model whose right-hand side is
   affine in the state on each side of its surfaces (``affine_state``): one
   matrix-vector product with the step's map from a table

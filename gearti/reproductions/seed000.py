@@ -41,6 +41,7 @@ TABLE4 = [("SN1", 0.65557596, 1.00000065, "SN1"), ("PD1", 0.88725248, -0.9999994
           ("GR7", 1.5654795, None, "GR33"), ("PD12", 1.648435, -0.9999984, "PD32"),
           ("SN9", 1.6484037, 0.9999998, "SN17"), ("SN10", 1.648332, 1.0000076, "SN16"),
           ("GR10", 1.6483564, None, "GR37")]
+SEED_GRID = {"mode": "grid", "X": [-1.2, 1.2, 4], "V": [-1.0, 1.0, 4]}  # the continuation's seed sweep (run_fig51)
 WINDOW = (0.52, 0.74)   # the reduced run's window: GR1, SN1, GR2, SN2 (notebook 04's short branch)
 # tolerance on a Table 4 parameter: seed 000 prints 7-9 digits; 1e-5 is the "found" level of
 # docs/continuation.md (24 of its 26 found points are within it, most within 1e-7)
@@ -69,7 +70,15 @@ def run_fig51(ctx):
     """The quickstart archive (or at --reduce the window sweep) and its continuation."""
     if ctx.reduce is None:
         ds = ctx.sweep(SPEC, name="quickstart", reduce=None)
-        arc = ctx.path("quickstart.zarr")
+        # the continuation's seeds: the same parameters from a 4 x 4 grid of starting states at
+        # every w (independent, not followed) with 1000 transient periods. The quickstart's
+        # follow chains give one orbit a w and direction, and which of the branches coexisting
+        # near the period-doubling cascade at w = 1.09-1.19 they land on depends on rounding: a
+        # rounding-level change of the engine (sixth session) sent the up chain into chaos there
+        # and lost the seeds of 5 of Table 4's points (continuation from the earlier archive
+        # still finds all of them; from the same states both engines settle alike)
+        ctx.sweep(SPEC, name="seeds", reduce=None, initial=SEED_GRID, integration={"transient": 1000})
+        arc = ctx.path("seeds.zarr")
         br = ctx.continuation(arc)
     else:
         n = 12
