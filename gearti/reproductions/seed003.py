@@ -165,7 +165,14 @@ def run_load(ctx):
     m = get_model("multistate003")
     pars = dict(w=0.76, xi=0.05, kappa=0.25, E=0.12, D=1.0, R=0.9, friction=1, sepdamp=0.0)
     F_g = float(linear_contact_orbit(m, pars)[0])
-    return dict(sweep=ds, F_g=F_g)
+    light = None
+    if ctx.reduce is None:
+        # the light-load regime from 16 random starts: the follow chain's members all share one
+        # orbit, and the attractor reaches X = -D intermittently (34-40 of 64 random starts cross
+        # it within 128 periods), so one chain's window decides nothing
+        light = ctx.sweep(LOAD, name="light", axes={"F": {"values": [0.03]}},
+                          initial={"mode": "random", "n": 16, "seed": 3, "box": {"X": [-1.5, 1.5], "V": [-0.5, 0.5]}})
+    return dict(sweep=ds, F_g=F_g, light=light)
 
 
 def _load_table(ds):
@@ -231,12 +238,16 @@ def _pd_then_chaos(ctx, res):
 def _light_load(ctx, res):
     F, labs, back = _load_table(res["sweep"])
     i = int(np.argmin(np.abs(F - 0.03)))
-    # the attractor reaches X = -D intermittently: from 64 random starts at F = 0.03, 34 to 40
-    # members cross it within 128 recorded periods (RK4 stages and step maps alike), so the
-    # regime is checked, not every member's window
-    ok = labs[i] == ["chaotic"] and bool((back[i] > 0).any())
+    lab, bk, where = labs[i], back[i], f"F = {F[i]:.4f} (follow chain)"
+    if res.get("light") is not None:
+        # the regime from 16 random starts (run_load): every member chaotic, X = -D reached
+        lt = res["light"]
+        lab = sorted(set(_labels(lt)[0].ravel()))                       # (F, ic)
+        bk = np.asarray(lt["crossings"].values)[0, :, :, 1, 0].sum(-1)  # (F, ic, sample, surface, direction)
+        where = f"F = 0.03, 16 random starts: {int((bk > 0).sum())} cross X = -D in the recorded periods"
+    ok = lab == ["chaotic"] and bool((bk > 0).any())
     return Verdict("reproduced" if ok else "differs",
-                   f"F = {F[i]:.4f}: {', '.join(labs[i])}, back-side crossings {int(back[i].min())}..{int(back[i].max())}",
+                   f"{where}; {', '.join(lab)}, back-side crossings {int(bk.min())}..{int(bk.max())}",
                    "chaotic rattling reaching X = -D")
 
 
@@ -269,8 +280,9 @@ register(Reproduction(
                   "(e.g. 2-2-0) and eventually leads to chaotic motion", "ordering along decreasing F: period-1, "
                   "then period-2, then chaotic", _pd_then_chaos, reduced=False),
             Claim("003-L-light", "seed 003, Sec. 3.2", "light load (F = 0.03): chaotic regime reaching the back-side "
-                  "boundary x = -D", "every member at F = 0.03 chaotic, back-side crossings in the recorded periods "
-                  "(at least one member: the attractor reaches X = -D intermittently)", _light_load)),
+                  "boundary x = -D", "at F = 0.03, from 16 random starts: every member chaotic and X = -D "
+                  "crossed in the recorded periods (by at least one: the attractor reaches it intermittently)",
+                  _light_load)),
     not_reproducible=(("the printed w = 0.2 for the load study", "at w = 0.2 no separation occurs for any F > 0.005 "
                        "(quasi-static response), so the study runs at w = 0.76 (sweeps/seed003_load.toml)"),),
 ))
