@@ -16,10 +16,11 @@ the model-dependent functions that the ensemble, lane and basin kernels
   harmonics need N >= 256), else the model's ``terms`` (also when the model
   declares ``term_interpolation = "direct"``);
 * ``rk4``: one RK4 step (first stage given: first-same-as-last) with the
-  tangent columns; for models with at least ``STAGE_LOOP_STATES`` states its
-  stages run in a runtime loop (``rk4_looped``: the model's right-hand side
-  and tangent inlined once, not three and four times; bearing004's kernel
-  compiles in 4 s instead of 16 s, runs within 5 %);
+  tangent columns; for models with at least ``STAGE_LOOP_STATES`` states the
+  smooth step's stages run in a runtime loop (``rk4_looped``: the model's
+  right-hand side and tangent inlined once, not three and four times;
+  bearing004's kernel compiles in 4 s instead of 16 s, runs within 5 %); the
+  crossing path keeps the written-out stages (``rk4_unrolled``);
 * ``affine_step``: the same RK4 step for a model whose right-hand side is
   affine in the state on each side of its surfaces (``affine_state``): one
   matrix-vector product with the step's map from a table
@@ -411,7 +412,13 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
             if st == 2:
                 a = h
             acc += w * k
-            if S(ntan > 0):
+            if S(0 < ntan <= TANGENT_UNROLL):
+                for j in S(range(ntan)):  # static column index: no dynamically indexed local matrices
+                    lj = fjvp(xs, ti.Vector([Ys[i, j] for i in S(range(ns))], dt=ti.f64), c, side, p)
+                    for i in S(range(ns)):
+                        accY[i, j] += w * lj[i]
+                        Ys[i, j] = Y[i, j] + a * lj[i]
+            elif S(ntan > TANGENT_UNROLL):
                 for j in range(ntan):
                     lj = fjvp(xs, ti.Vector([Ys[i, j] for i in S(range(ns))], dt=ti.f64), c, side, p)
                     for i in S(range(ns)):
@@ -426,18 +433,29 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
 
     @ti.func
     def rk4(x, k1, Y, c0, ch, c1, side, p, h):
+        xn, Yn = x, Y
         if S(ns >= STAGE_LOOP_STATES):
-            return rk4_looped(x, k1, Y, c0, ch, c1, side, p, h)
-        x2 = x + 0.5 * h * k1
-        k2 = frhs(x2, ch, side, p)
-        x3 = x + 0.5 * h * k2
-        k3 = frhs(x3, ch, side, p)
-        x4 = x + h * k3
-        k4 = frhs(x4, c1, side, p)
-        xn = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        Yn = Y
-        if S(ntan > 0):
-            Yn = tangent_step(x, x2, x3, x4, Y, c0, ch, c1, side, p, h)
+            xn, Yn = rk4_looped(x, k1, Y, c0, ch, c1, side, p, h)
+        else:
+            xn, Yn = rk4_unrolled(x, k1, Y, c0, ch, c1, side, p, h)
+        return xn, Yn
+
+    @ti.func
+    def rk4_unrolled(x, k1, Y, c0, ch, c1, side, p, h):
+        """The four stages written out (the crossing path always uses this form: with the
+        stage loop inside its while loop, planetary001p's tangent run left the numpy
+        reference by 2e-4 in one member, caught by the conformance test; cause not found)."""
+        xn, Yn = x, Y
+        if S(True):
+            x2 = x + 0.5 * h * k1
+            k2 = frhs(x2, ch, side, p)
+            x3 = x + 0.5 * h * k2
+            k3 = frhs(x3, ch, side, p)
+            x4 = x + h * k3
+            k4 = frhs(x4, c1, side, p)
+            xn = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            if S(ntan > 0):
+                Yn = tangent_step(x, x2, x3, x4, Y, c0, ch, c1, side, p, h)
         return xn, Yn
 
     @ti.func
@@ -666,7 +684,7 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
                     ln = h - tc
                 cm = terms_in_step(tab, q, j, tc + 0.5 * ln, h, p)
                 cs = terms_in_step(tab, q, j, tc + ln, h, p)
-                xs, Ys = rk4(xo, fo, Yo, co, cm, cs, side, p, ln)
+                xs, Ys = rk4_unrolled(xo, fo, Yo, co, cm, cs, side, p, ln)
                 fs = frhs(xs, cs, side, p)
                 if phase == 3:
                     xt, ft, Yt = xs, fs, Ys
