@@ -105,9 +105,7 @@ def test_attractor_select_and_basin_cell(app, explore_archive):
     v.click_diagram(float(ds["w"].values[k]), None)
     v.select_attractor(0)
     assert v.member["kind"] == "attractor" and v.member["ic"] in v._atts[0]["members"]
-    t0 = time.perf_counter()
     v.compute_basin()
-    first = time.perf_counter() - t0
     b = v.basin
     assert b.sizes["x"] == b.sizes["y"] == 6
     assert float(b["fraction"].sum()) == pytest.approx(1.0)
@@ -119,10 +117,10 @@ def test_attractor_select_and_basin_cell(app, explore_archive):
     assert v.traj_data["x"][0] == pytest.approx(float(b["x"].values[j]))
     assert v.traj_data["v"][0] == pytest.approx(float(b["y"].values[i]))
     assert f"data-member='cell={i},{j};" in v.traj_title.value
-    # cached beside the archive: the same basin again, read back
-    t0 = time.perf_counter()
+    # cached beside the archive: the same basin again, read back (not timed: with the step maps the 6 x 6
+    # basin computes in about the time the cache takes to read, 0.14 against 0.15 s in one CI run)
     v.compute_basin()
-    assert "cached" in v.basin_text.value and time.perf_counter() - t0 < first
+    assert "cached" in v.basin_text.value
     np.testing.assert_array_equal(v.basin["label"].values, b["label"].values)
 
 
