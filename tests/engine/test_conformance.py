@@ -142,9 +142,20 @@ def test_affine_state_claim(name):
 
 @pytest.mark.parametrize("name", MODELS)
 def test_taichi_path_equals_numpy_path(name):
+    """The kernel's path equals the numpy reference's to rounding.
+
+    At 64 steps a period, not 32: at 32, planetary001p's first member has two
+    surfaces crossing 6e-4 of a step apart in period 5, and the two paths,
+    equal to 1e-15 until then, handle that pair differently at rounding level
+    and part by 2.4e-4, which is the size of the method's own error there
+    (either path against a DOP853 reference at rtol 1e-12: 2.6e-4). Both
+    outcomes are as accurate; which one comes out turns on rounding (the
+    engine at 1a2476c gave the first in one environment, the second in
+    another: numpy 2.4.6). At 64 steps the paths agree to 1e-12 and the
+    method's error is 1.8e-5."""
     m = get_model(name)
     rng = np.random.default_rng(3)
-    sch = Scheme(steps_per_period=32, transient=2, record=4, tangent=1)
+    sch = Scheme(steps_per_period=64, transient=2, record=4, tangent=1)
     x0 = np.array([_sample_state(m, rng) for _ in range(3)])
     P = np.repeat(m.pack(m.defaults())[None], 3, axis=0)
     k = run_ensemble(m, P, x0, sch)
