@@ -29,7 +29,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .builder import affine_tables, light_compile, pieces, tabulate_terms, use_affine, use_direct_terms
+from .builder import light_compile, pieces, step_maps, tabulate_terms, use_direct_terms
 
 __all__ = ["run_basin_kernel", "cell_hash", "cell_index", "HASH_PRIMES", "EMPTY", "UNSETTLED"]
 
@@ -241,8 +241,7 @@ def run_basin_kernel(model, P, x0, point_index, table, *, steps_per_period=64, k
     s0 = np.ascontiguousarray(np.asarray(side0, dtype=np.float64).reshape(nmem, nsf) if nsf else np.zeros((nmem, 1)))
     tab, H = tabulate_terms(model, P, steps_per_period)
     N = int(steps_per_period)
-    aff_on = nsf > 0 and use_affine(model, P.shape[0], N, False, affine)
-    aff = affine_tables(model, P, tab, H, N) if (aff_on and nmem) else np.zeros((1, 1, 1, 1))
+    aff_on, aff = step_maps(model, P, tab, H, N, nmem, affine=affine)
     k = _build(model, N, int(max_events), float(diverge_at), use_direct_terms(model, P, N, tab, H), aff_on)
     out = dict(label=np.zeros(nmem, np.int32), periods=np.zeros(nmem, np.int32), x_final=np.zeros((nmem, ns)),
                side_final=np.zeros((nmem, max(nsf, 1))), by_reuse=np.zeros(nmem, np.int32))

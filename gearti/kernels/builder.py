@@ -79,7 +79,7 @@ import numpy as np
 from . import init, ti_ops
 from ..integrate import NEWTON_ITERS, THETA_MIN, FLAG_DIVERGED, FLAG_EVENTS, FLAG_NONFINITE
 
-__all__ = ["pieces", "tabulate_terms", "use_affine", "affine_tables", "AFFINE_MAX_COEFS", "AFFINE_MAX_BYTES", "prepare", "outputs", "finish", "LAGRANGE_NODES", "lagrange_weights", "interpolation_error", "use_direct_terms", "INTERP_TOL", "light_compile", "LIGHT_COMPILE_SIZE"]
+__all__ = ["pieces", "tabulate_terms", "use_affine", "affine_tables", "step_maps", "AFFINE_MAX_COEFS", "AFFINE_MAX_BYTES", "prepare", "outputs", "finish", "LAGRANGE_NODES", "lagrange_weights", "interpolation_error", "use_direct_terms", "INTERP_TOL", "light_compile", "LIGHT_COMPILE_SIZE"]
 
 ROOT_ITERS = 12      # safeguarded Newton iterations on the Hermite cubic
 NEWTON_STOP = 1e-14  # true-step Newton stops below this fraction of the remaining step
@@ -158,6 +158,18 @@ def affine_tables(model, P: np.ndarray, tab: np.ndarray, H: np.ndarray, N: int) 
     if P.shape[0]:
         pieces(model, N, 0, 1).affine_kernel(tab, P, H, aff)
     return aff
+
+
+def step_maps(model, P: np.ndarray, tab: np.ndarray, H: np.ndarray, N: int, nmem: int, locate: bool = True,
+              exact: bool = False, affine="auto"):
+    """The step-map setup of a kernel call: ``(on, table)``. ``on``: whether the
+    smooth steps read the maps (only with event location and at least one
+    surface, then :func:`use_affine`); ``table``: :func:`affine_tables`, or a
+    1 x 1 x 1 x 1 placeholder for the kernel argument when off or when there
+    are no members."""
+    on = bool(locate) and model.n_surfaces > 0 and use_affine(model, P.shape[0], N, bool(exact), affine)
+    table = affine_tables(model, P, tab, H, N) if (on and nmem) else np.zeros((1, 1, 1, 1))
+    return on, table
 
 
 LIGHT_COMPILE_SIZE = 64  # n_state * n_surfaces above which a kernel compiles without Taichi's whole-kernel passes
@@ -386,6 +398,17 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
         return Yn
 
     @ti.func
+    def tangent_stage(j, xs, Y, Ys, accY, c, side, p, w, a):
+        """One stage of tangent column j in :func:`rk4_looped`: its slope at the stage
+        state ``xs`` added with weight ``w`` to ``accY``, and the column's next stage
+        value ``Y + a * slope`` in ``Ys``."""
+        lj = fjvp(xs, ti.Vector([Ys[i, j] for i in S(range(ns))], dt=ti.f64), c, side, p)
+        for i in S(range(ns)):
+            accY[i, j] += w * lj[i]
+            Ys[i, j] = Y[i, j] + a * lj[i]
+        return accY, Ys
+
+    @ti.func
     def rk4_looped(x, k1, Y, c0, ch, c1, side, p, h):
         """:func:`rk4` with its stages in a runtime loop, so the model's right-hand side
         and tangent are inlined once each instead of three and four times: the kernel
@@ -414,16 +437,10 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
             acc += w * k
             if S(0 < ntan <= TANGENT_UNROLL):
                 for j in S(range(ntan)):  # static column index: no dynamically indexed local matrices
-                    lj = fjvp(xs, ti.Vector([Ys[i, j] for i in S(range(ns))], dt=ti.f64), c, side, p)
-                    for i in S(range(ns)):
-                        accY[i, j] += w * lj[i]
-                        Ys[i, j] = Y[i, j] + a * lj[i]
+                    accY, Ys = tangent_stage(j, xs, Y, Ys, accY, c, side, p, w, a)
             elif S(ntan > TANGENT_UNROLL):
                 for j in range(ntan):
-                    lj = fjvp(xs, ti.Vector([Ys[i, j] for i in S(range(ns))], dt=ti.f64), c, side, p)
-                    for i in S(range(ns)):
-                        accY[i, j] += w * lj[i]
-                        Ys[i, j] = Y[i, j] + a * lj[i]
+                    accY, Ys = tangent_stage(j, xs, Y, Ys, accY, c, side, p, w, a)
             xs = x + a * k
         xn = x + h / 6.0 * acc
         Yn = Y
@@ -445,17 +462,16 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
         """The four stages written out (the crossing path always uses this form: with the
         stage loop inside its while loop, planetary001p's tangent run left the numpy
         reference by 2e-4 in one member, caught by the conformance test; cause not found)."""
-        xn, Yn = x, Y
-        if S(True):
-            x2 = x + 0.5 * h * k1
-            k2 = frhs(x2, ch, side, p)
-            x3 = x + 0.5 * h * k2
-            k3 = frhs(x3, ch, side, p)
-            x4 = x + h * k3
-            k4 = frhs(x4, c1, side, p)
-            xn = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-            if S(ntan > 0):
-                Yn = tangent_step(x, x2, x3, x4, Y, c0, ch, c1, side, p, h)
+        x2 = x + 0.5 * h * k1
+        k2 = frhs(x2, ch, side, p)
+        x3 = x + 0.5 * h * k2
+        k3 = frhs(x3, ch, side, p)
+        x4 = x + h * k3
+        k4 = frhs(x4, c1, side, p)
+        xn = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        Yn = Y
+        if S(ntan > 0):
+            Yn = tangent_step(x, x2, x3, x4, Y, c0, ch, c1, side, p, h)
         return xn, Yn
 
     @ti.func

@@ -25,7 +25,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .builder import affine_tables, finish, light_compile, outputs, pieces, prepare, tabulate_terms, use_affine, use_direct_terms
+from .builder import finish, light_compile, outputs, pieces, prepare, step_maps, tabulate_terms, use_direct_terms
 
 __all__ = ["run_ensemble", "tabulate_terms"]
 
@@ -173,8 +173,7 @@ def run_ensemble(model, P: np.ndarray, x0: np.ndarray, scheme, point_index: np.n
             return run_ensemble_lanes(model, P, x0, scheme, point_index, side0, lanes=int(L), affine=affine)
     N, M = scheme.steps_per_period, scheme.record
     tab, H = tabulate_terms(model, P, N)
-    aff_on = bool(scheme.locate) and model.n_surfaces > 0 and use_affine(model, P.shape[0], N, False, affine)
-    aff = affine_tables(model, P, tab, H, N) if (aff_on and nmem) else np.zeros((1, 1, 1, 1))
+    aff_on, aff = step_maps(model, P, tab, H, N, nmem, scheme.locate, affine=affine)
     k = _build(model, N, ntan, bool(scheme.locate), scheme.max_events, float(scheme.diverge_at),
                False, use_direct_terms(model, P, N, tab, H), bool(monodromies), aff_on)
     nsf = model.n_surfaces

@@ -34,7 +34,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .builder import affine_tables, finish, light_compile, outputs, pieces, prepare, tabulate_terms, use_affine, use_direct_terms
+from .builder import finish, light_compile, outputs, pieces, prepare, step_maps, tabulate_terms, use_direct_terms
 
 __all__ = ["run_ensemble_lanes", "group_members", "DEFAULT_LANES"]
 
@@ -339,8 +339,7 @@ def run_ensemble_lanes(model, P: np.ndarray, x0: np.ndarray, scheme, point_index
     out = outputs(model, nmem, scheme, ntan)
     diag = None
     if nmem:
-        aff_on = bool(scheme.locate) and nsf > 0 and use_affine(model, P.shape[0], N, bool(exact), affine)
-        aff = affine_tables(model, P, tab, H, N) if aff_on else np.zeros((1, 1, 1, 1))
+        aff_on, aff = step_maps(model, P, tab, H, N, nmem, scheme.locate, exact, affine)
         k = _build(model, N, ntan, bool(scheme.locate), scheme.max_events, float(scheme.diverge_at), L, bool(exact),
                    use_direct_terms(model, P, N, tab, H), aff_on)
         gpt, gmem, gact = group_members(point_index, L)
