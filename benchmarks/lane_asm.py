@@ -42,13 +42,9 @@ def main(argv=None):
     out = Path(a.keep or tempfile.mkdtemp())
     out.mkdir(parents=True, exist_ok=True)
     os.chdir(out)  # Taichi writes the assembly to the working directory
-    import taichi as ti
-
-    ti.init(arch=ti.cpu, default_fp=ti.f64, default_ip=ti.i32, offline_cache=False, cpu_max_num_threads=1,
-            print_kernel_asm=True, log_level=ti.WARN)
     import gearti.kernels as K
 
-    K._STARTED = True  # the init above, with the assembly printer on
+    K.init(1, offline_cache=False, print_kernel_asm=True)  # the assembly printer on, one thread
     from gearti.integrate import Scheme
     from gearti.kernels.lanes import run_ensemble_lanes
     from gearti.models import get_model

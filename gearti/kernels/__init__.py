@@ -30,12 +30,19 @@ def arch_name() -> str:
     return v
 
 
-def init(num_threads: int | None = None):
+def init(num_threads: int | None = None, **taichi_options):
     """Initialise Taichi once (backend from ``$GEARTI_ARCH``, float64;
-    ``$GEARTI_THREADS`` CPU threads). Idempotent."""
+    ``$GEARTI_THREADS`` CPU threads). Idempotent.
+
+    ``taichi_options``: further ``ti.init`` options for the first start (for
+    example ``print_kernel_asm=True, offline_cache=False``, as
+    ``benchmarks/lane_asm.py`` does); refused once Taichi has started."""
     global _STARTED
     import taichi as ti
 
+    if _STARTED and taichi_options:
+        raise RuntimeError(f"gearti.kernels.init: Taichi has already started; options {sorted(taichi_options)} "
+                           "apply only to the first start (call init with them before any kernel runs)")
     if not _STARTED:
         name = arch_name()
         kw = dict(arch=getattr(ti, name), default_fp=ti.f64, default_ip=ti.i32, log_level=ti.WARN,
@@ -46,6 +53,7 @@ def init(num_threads: int | None = None):
         n = num_threads or int(os.environ.get("GEARTI_THREADS", "0") or 0)
         if n and name == "cpu":
             kw["cpu_max_num_threads"] = n
+        kw.update(taichi_options)
         ti.init(**kw)
         if name != "cpu" and ti.lang.impl.current_cfg().arch != getattr(ti, name):
             raise RuntimeError(f"GEARTI_ARCH = {name!r}, but Taichi could not start that backend on this machine "

@@ -148,3 +148,15 @@ def test_lle_same_with_one_tangent_or_full_matrix():
     np.testing.assert_allclose(a["lle"], b["lle"], atol=1e-9)
     r = reference_run(M, CASES[3], X0S[3], Scheme(steps_per_period=64, transient=2, record=8, tangent=2))
     assert abs(r["lle"] - b["lle"][3]) < 1e-9
+
+
+def test_init_refuses_taichi_options_once_started():
+    """gearti.kernels.init takes further ti.init options only for the first
+    start; after it (any kernel run starts Taichi) they are refused by name,
+    not silently ignored."""
+    import gearti.kernels as K
+
+    K.init()
+    with pytest.raises(RuntimeError, match="print_kernel_asm"):
+        K.init(print_kernel_asm=True)
+    assert K.init() is not None  # plain calls stay idempotent
