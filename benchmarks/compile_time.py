@@ -3,6 +3,11 @@
     python benchmarks/compile_time.py                      # the default table
     python benchmarks/compile_time.py spur000:t1 helical002:tn planetary_full4:t1
     PYTHONPATH=/path/to/old/checkout python benchmarks/compile_time.py spur000:t0   # another engine
+    python benchmarks/compile_time.py --light planetary001:t1 helical002:t1   # light against full kernels
+
+``--light``: each case twice, its kernel compiled light and full (``GEARTI_COMPILE=light`` / ``full``),
+each followed by a timed run of 512 members x 64 steps x 20 periods on the same
+kernel (best of 3, CPU time, one thread): what a light compile saves and what it costs to run.
 
 Each case runs in a fresh process (GEARTI_TI_CACHE=0, one thread) with a one-member, two-period
 ensemble; the time of that first call (imports excluded) is the compile plus a negligible run. A case is MODEL:KERNEL with KERNEL
@@ -11,13 +16,14 @@ or ``lanes8`` (the 8-lane kernel); ``planetary_fullN`` is the phased, unregister
 with N planets. Prints one line per case.
 """
 import os
+import resource
 import subprocess
 import sys
 
 DEFAULT = ["spur000:t0", "spur000:t1", "spur000:lanes8", "multistate003:t1", "bearing004:t1"]
 
 CASE = r"""
-import sys, time, numpy as np
+import resource, sys, time, numpy as np
 from gearti.integrate import Scheme
 name, kernel = sys.argv[1], sys.argv[2]
 if name.startswith("planetary_full"):
@@ -30,6 +36,10 @@ P = m.pack(m.defaults())[None]
 x0 = np.array([[0.5, 0.0]]) if m.n_state == 2 else np.full((1, m.n_state), 0.01)
 if name.startswith("planetary_full"):
     x0 = np.zeros((1, m.n_state)); x0[0, : m.n_state // 2] = 0.3
+mode = sys.argv[3] if len(sys.argv) > 3 else "auto"
+if mode != "auto":
+    import os
+    os.environ["GEARTI_COMPILE"] = mode
 t = time.perf_counter()
 if kernel == "lanes8":
     from gearti.kernels.lanes import run_ensemble_lanes
@@ -39,22 +49,46 @@ else:
     nt = {"t0": 0, "t1": 1, "tn": m.n_state}[kernel]
     run_ensemble(m, P, x0, Scheme(steps_per_period=64, transient=1, record=1, tangent=nt), lanes=0)
 print("SECONDS", time.perf_counter() - t)
+if mode != "auto" and kernel != "lanes8":
+    rng = np.random.default_rng(0)
+    X = np.repeat(x0, 512, axis=0) * (1.0 + 0.01 * rng.standard_normal((512, m.n_state)))
+    best = 1e9
+    for _ in range(3):
+        r0 = resource.getrusage(resource.RUSAGE_SELF)
+        run_ensemble(m, np.repeat(P, 512, axis=0), X, Scheme(steps_per_period=64, transient=10, record=10, tangent=nt),
+                     lanes=0)
+        r1 = resource.getrusage(resource.RUSAGE_SELF)
+        best = min(best, r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime)
+    print("RUN", best)
 """
 
 
+def _child_cpu():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def main(argv=None):
-    cases = (argv if argv is not None else sys.argv[1:]) or DEFAULT
+    args = list(argv if argv is not None else sys.argv[1:])
+    light = "--light" in args
+    cases = [a for a in args if a != "--light"] or DEFAULT
     env = dict(os.environ, GEARTI_TI_CACHE="0", GEARTI_THREADS="1")
     for case in cases:
         name, _, kernel = case.partition(":")
         if kernel not in ("t0", "t1", "tn", "lanes8"):
             raise SystemExit(f"case {case!r}: KERNEL must be one of t0, t1, tn, lanes8")
-        r = subprocess.run([sys.executable, "-c", CASE, name, kernel], env=env, capture_output=True, text=True)
-        secs = [float(ln.split()[1]) for ln in r.stdout.splitlines() if ln.startswith("SECONDS ")]
-        if r.returncode != 0 or not secs:
-            print(f"{case:24s} FAILED: {(r.stderr.strip().splitlines() or ['?'])[-1]}", flush=True)
-            continue
-        print(f"{case:24s} {secs[0]:7.1f} s  (first call, import excluded; load {os.getloadavg()[0]:.1f})", flush=True)
+        for mode in (("light", "full") if light else ("auto",)):
+            c0 = _child_cpu()
+            r = subprocess.run([sys.executable, "-c", CASE, name, kernel, mode], env=env, capture_output=True,
+                               text=True)
+            secs = [float(ln.split()[1]) for ln in r.stdout.splitlines() if ln.startswith("SECONDS ")]
+            run = [float(ln.split()[1]) for ln in r.stdout.splitlines() if ln.startswith("RUN ")]
+            if r.returncode != 0 or not secs:
+                print(f"{case:24s} FAILED: {(r.stderr.strip().splitlines() or ['?'])[-1]}", flush=True)
+                continue
+            extra = f", {mode}: run {run[0]:.3f} s CPU, process {_child_cpu() - c0:.1f} s CPU" if run else ""
+            print(f"{case:24s} {secs[0]:7.1f} s  (first call, import excluded; load {os.getloadavg()[0]:.1f}{extra})",
+                  flush=True)
 
 
 if __name__ == "__main__":

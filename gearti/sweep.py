@@ -272,10 +272,14 @@ def run_chunk(plan: SweepPlan, i: int, carry: tuple | None = None) -> dict:
     carry: (x, side) of shape (nic, n_state) / (nic, n_surfaces), the final
     states of the neighbouring point in follow mode (None: the spec's start).
     """
+    from .kernels.builder import compile_light
     from .kernels.ensemble import run_ensemble
 
     spec, m = plan.spec, plan.model
     s, a, b = plan.chunks[i]
+    # the kernel compiled light or full by the whole sweep's work, not this chunk's
+    light = compile_light(m, plan.n_members * spec.scheme.steps_per_period
+                          * (spec.scheme.transient + spec.scheme.record))
     nic = spec.n_ic
     ics = np.asarray(spec.initial["states"], dtype=float)
     axes = spec.axis_names
@@ -294,7 +298,8 @@ def run_chunk(plan: SweepPlan, i: int, carry: tuple | None = None) -> dict:
     npts = P.shape[0]
     if not spec.follow:
         x0 = np.tile(ics, (npts, 1))
-        res = run_ensemble(m, P, x0, spec.scheme, point_index=np.repeat(np.arange(npts, dtype=np.int32), nic))
+        res = run_ensemble(m, P, x0, spec.scheme, point_index=np.repeat(np.arange(npts, dtype=np.int32), nic),
+                           light=light)
         res["x0"] = x0
         shape = pshape + (nic,)
     else:
@@ -304,7 +309,8 @@ def run_chunk(plan: SweepPlan, i: int, carry: tuple | None = None) -> dict:
         x, side = (ics, None) if carry is None else carry
         for j in order:
             x, side = _restart_flagged(m, x, side, ics, P[j])
-            r = run_ensemble(m, P[j:j + 1], x, spec.scheme, point_index=np.zeros(nic, np.int32), side0=side)
+            r = run_ensemble(m, P[j:j + 1], x, spec.scheme, point_index=np.zeros(nic, np.int32), side0=side,
+                             light=light)
             r["x0"] = x
             parts[j] = r
             ok = r["flag"] == 0

@@ -29,7 +29,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .builder import light_compile, pieces, step_maps, tabulate_terms, use_direct_terms
+from .builder import compile_light, light_compile, pieces, step_maps, tabulate_terms, use_direct_terms
 
 __all__ = ["run_basin_kernel", "cell_hash", "cell_index", "HASH_PRIMES", "EMPTY", "UNSETTLED"]
 
@@ -57,7 +57,7 @@ def cell_hash(point, cells):
 
 
 @lru_cache(maxsize=None)
-def _build(model, N, max_events, diverge_at, direct=False, affine=False):
+def _build(model, N, max_events, diverge_at, direct=False, affine=False, light=False):
     pc = pieces(model, N, 0, max_events, False, direct)
     ti = pc.ti
     ns, nsf, npar = pc.ns, pc.nsf, pc.npar
@@ -205,7 +205,7 @@ def _grid_args(label_grid, k_reuse):
 
 def run_basin_kernel(model, P, x0, point_index, table, *, steps_per_period=64, k_settle=4, max_periods=400,
                      early_stop=True, max_events=8, diverge_at=1e6, side0=None, label_grid=None, k_reuse=1,
-                     sticky=None, affine="auto"):
+                     sticky=None, affine="auto", light=None):
     """Integrate members until each settles on an attractor of ``table``.
 
     P: (npts, n_params) packed; x0: (nmem, n_state); point_index: (nmem,);
@@ -242,7 +242,8 @@ def run_basin_kernel(model, P, x0, point_index, table, *, steps_per_period=64, k
     tab, H = tabulate_terms(model, P, steps_per_period)
     N = int(steps_per_period)
     aff_on, aff = step_maps(model, P, tab, H, N, nmem, affine=affine)
-    k = _build(model, N, int(max_events), float(diverge_at), use_direct_terms(model, P, N, tab, H), aff_on)
+    light = compile_light(model, nmem * N * int(max_periods), light)  # the most it can run
+    k = _build(model, N, int(max_events), float(diverge_at), use_direct_terms(model, P, N, tab, H), aff_on, light)
     out = dict(label=np.zeros(nmem, np.int32), periods=np.zeros(nmem, np.int32), x_final=np.zeros((nmem, ns)),
                side_final=np.zeros((nmem, max(nsf, 1))), by_reuse=np.zeros(nmem, np.int32))
     keys = np.ascontiguousarray(table["keys"], dtype=np.int32)
@@ -256,7 +257,7 @@ def run_basin_kernel(model, P, x0, point_index, table, *, steps_per_period=64, k
         raise ValueError(f"k_settle: {len(kreq)} values for {n_att} attractors")
     stk = np.zeros(len(kreq), np.int32) if sticky is None else np.ascontiguousarray(sticky, dtype=np.int32)
     if nmem:
-        with light_compile(model):
+        with light_compile(model, light=light):
             k(P, tab, H, pi, x0, s0, np.ascontiguousarray(table["lo"], dtype=np.float64),
               np.ascontiguousarray(table["inv_h"], dtype=np.float64), keys, vals, kreq, stk, int(max_periods),
               1 if early_stop else 0, out["label"], out["periods"], out["x_final"], out["side_final"],

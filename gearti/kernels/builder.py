@@ -71,6 +71,7 @@ the table has at most ``AFFINE_MAX_COEFS`` numbers per step, at most
 """
 
 import math
+import os
 from contextlib import contextmanager
 from functools import lru_cache
 
@@ -79,7 +80,7 @@ import numpy as np
 from . import init, ti_ops
 from ..integrate import NEWTON_ITERS, THETA_MIN, FLAG_DIVERGED, FLAG_EVENTS, FLAG_NONFINITE
 
-__all__ = ["pieces", "tabulate_terms", "use_affine", "affine_tables", "step_maps", "AFFINE_MAX_COEFS", "AFFINE_MAX_BYTES", "prepare", "outputs", "finish", "LAGRANGE_NODES", "lagrange_weights", "interpolation_error", "use_direct_terms", "INTERP_TOL", "light_compile", "LIGHT_COMPILE_SIZE"]
+__all__ = ["pieces", "tabulate_terms", "use_affine", "affine_tables", "step_maps", "AFFINE_MAX_COEFS", "AFFINE_MAX_BYTES", "prepare", "outputs", "finish", "LAGRANGE_NODES", "lagrange_weights", "interpolation_error", "use_direct_terms", "INTERP_TOL", "light_compile", "LIGHT_COMPILE_SIZE", "compile_light", "LIGHT_RUN_STEPS"]
 
 ROOT_ITERS = 12      # safeguarded Newton iterations on the Hermite cubic
 NEWTON_STOP = 1e-14  # true-step Newton stops below this fraction of the remaining step
@@ -173,14 +174,38 @@ def step_maps(model, P: np.ndarray, tab: np.ndarray, H: np.ndarray, N: int, nmem
 
 
 LIGHT_COMPILE_SIZE = 64  # n_state * n_surfaces above which a kernel compiles without Taichi's whole-kernel passes
+LIGHT_RUN_STEPS = 20_000_000  # member-steps below which a run's kernel compiles without them
+
+
+def compile_light(model, member_steps: int, light: bool | None = None) -> bool:
+    """Whether a run's kernel compiles light (Taichi's ``advanced_optimization``
+    off, see :func:`light_compile`).
+
+    ``light`` True / False decides; else ``$GEARTI_COMPILE`` (``light``,
+    ``full``; ``auto`` or unset: the rule). The rule: light for a model with
+    ``n_state * n_surfaces > LIGHT_COMPILE_SIZE``, and for any model when the
+    work is small (under ``LIGHT_RUN_STEPS`` member-steps), where a compile in
+    a fraction of the time outweighs a kernel that runs up to 16 % slower
+    (``benchmarks/compile_time.py --light``, docs/engine.md). A sweep passes
+    the work of the whole sweep, not of one chunk. A light and a full kernel
+    are separate kernels, each compiled once and cached."""
+    if light is not None:
+        return bool(light)
+    env = os.environ.get("GEARTI_COMPILE", "auto").strip().lower()
+    if env not in ("auto", "light", "full", ""):
+        raise ValueError(f"GEARTI_COMPILE = {env!r} must be one of auto, light, full")
+    if env in ("light", "full"):
+        return env == "light"
+    return model.n_state * model.n_surfaces > LIGHT_COMPILE_SIZE or member_steps < LIGHT_RUN_STEPS
 
 
 @contextmanager
-def light_compile(model, lanes: bool = False):
+def light_compile(model, lanes: bool = False, light: bool | None = None):
     """Around a kernel call, the compile options of its first call (later calls
     and Taichi's offline cache reuse the compiled kernel):
 
-    * a model with ``n_state * n_surfaces > LIGHT_COMPILE_SIZE`` compiles with
+    * ``light`` (by default: a model with ``n_state * n_surfaces >
+      LIGHT_COMPILE_SIZE``; the kernels pass :func:`compile_light`) compiles with
       Taichi's ``advanced_optimization`` off. Taichi's whole-kernel passes
       (common subexpressions, control-flow simplification) grow faster than
       linearly with the kernel, LLVM's own optimisation stays. planetary001p
@@ -196,7 +221,7 @@ def light_compile(model, lanes: bool = False):
       level only (float reassociation under fast math).
     """
     changes = {}
-    if model.n_state * model.n_surfaces > LIGHT_COMPILE_SIZE:
+    if model.n_state * model.n_surfaces > LIGHT_COMPILE_SIZE if light is None else light:
         changes["advanced_optimization"] = False
     if lanes:
         changes["cfg_optimization"] = False
@@ -459,9 +484,10 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
 
     @ti.func
     def rk4_unrolled(x, k1, Y, c0, ch, c1, side, p, h):
-        """The four stages written out (the crossing path always uses this form: with the
-        stage loop inside its while loop, planetary001p's tangent run left the numpy
-        reference by 2e-4 in one member, caught by the conformance test; cause not found)."""
+        """The four stages written out: models with fewer than STAGE_LOOP_STATES states,
+        and the crossing path's sub-steps of every model (with the stage loop there too,
+        planetary001p's one-tangent kernel compiled slower, 11.6-12.2 s against
+        10.7-10.8 s, seventh session)."""
         x2 = x + 0.5 * h * k1
         k2 = frhs(x2, ch, side, p)
         x3 = x + 0.5 * h * k2

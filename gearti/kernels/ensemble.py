@@ -25,13 +25,14 @@ from functools import lru_cache
 
 import numpy as np
 
-from .builder import finish, light_compile, outputs, pieces, prepare, step_maps, tabulate_terms, use_direct_terms
+from .builder import compile_light, finish, light_compile, outputs, pieces, prepare, step_maps, tabulate_terms, use_direct_terms
 
 __all__ = ["run_ensemble", "tabulate_terms"]
 
 
 @lru_cache(maxsize=None)
-def _build(model, N, ntan, locate, max_events, diverge_at, exact=False, direct=False, mono_all=False, affine=False):
+def _build(model, N, ntan, locate, max_events, diverge_at, exact=False, direct=False, mono_all=False, affine=False,
+           light=False):
     """The kernel for ``N`` steps per period; the transient and recorded
     periods are run-time arguments, so one compile serves every count (as
     compile-time constants the suite compiled ~40 spur000 variants that
@@ -39,7 +40,8 @@ def _build(model, N, ntan, locate, max_events, diverge_at, exact=False, direct=F
     for spur000 and seeds 003/002, to rounding, 4e-15, for bearing004).
     ``mono_all``: the monodromy of every recorded period into ``mono``
     (nmem, record, n, n), else the last period's into ``mono`` (nmem, n, n).
-    ``affine``: smooth steps from the table ``aff`` of :func:`affine_tables`."""
+    ``affine``: smooth steps from the table ``aff`` of :func:`affine_tables`.
+    ``light``: the kernel compiled light (:func:`compile_light`), a kernel of its own."""
     pc = pieces(model, N, ntan, max_events, exact, direct)
     ti = pc.ti
     ns, nsf, npar = pc.ns, pc.nsf, pc.npar
@@ -130,7 +132,8 @@ LANES_AUTO_MIN_STEPS = 2e9
 
 
 def run_ensemble(model, P: np.ndarray, x0: np.ndarray, scheme, point_index: np.ndarray | None = None,
-                 side0: np.ndarray | None = None, lanes="auto", monodromies: bool = False, affine="auto") -> dict:
+                 side0: np.ndarray | None = None, lanes="auto", monodromies: bool = False, affine="auto",
+                 light: bool | None = None) -> dict:
     """Integrate an ensemble with the Taichi kernel.
 
     P: (npts, n_params) packed parameters; x0: (nmem, n_state) initial
@@ -156,6 +159,11 @@ def run_ensemble(model, P: np.ndarray, x0: np.ndarray, scheme, point_index: np.n
     (``affine_state``) from its step maps (:func:`gearti.kernels.builder.use_affine`:
     RK4's results to rounding, one matrix-vector product a step); ``False``
     runs the four RK4 stages; ``True`` requires the maps.
+
+    light: compile the kernel light (Taichi's whole-kernel passes off: a
+    fraction of the compile time, up to 16 % slower to run) or full; None:
+    by ``$GEARTI_COMPILE`` or this run's size
+    (:func:`gearti.kernels.builder.compile_light`). Not for the lane kernel.
     """
     P, x0, point_index, side0, ntan = prepare(model, P, x0, scheme, point_index, side0)
     nmem = x0.shape[0]
@@ -174,13 +182,14 @@ def run_ensemble(model, P: np.ndarray, x0: np.ndarray, scheme, point_index: np.n
     N, M = scheme.steps_per_period, scheme.record
     tab, H = tabulate_terms(model, P, N)
     aff_on, aff = step_maps(model, P, tab, H, N, nmem, scheme.locate, affine=affine)
+    light = compile_light(model, nmem * N * (scheme.transient + M), light)
     k = _build(model, N, ntan, bool(scheme.locate), scheme.max_events, float(scheme.diverge_at),
-               False, use_direct_terms(model, P, N, tab, H), bool(monodromies), aff_on)
+               False, use_direct_terms(model, P, N, tab, H), bool(monodromies), aff_on, light)
     nsf = model.n_surfaces
     out = outputs(model, nmem, scheme, ntan)
     mono = np.zeros((nmem, M, model.n_state, model.n_state)) if monodromies else out["monodromy"]
     if nmem:
-        with light_compile(model):
+        with light_compile(model, light=light):
             k(P, tab, H, point_index, x0, side0 if nsf else np.zeros((nmem, 1)), out["strobe"], out["crossings"],
               out["xmin"], out["xmax"], out["flag"], out["lle"], out["x_final"], out["side_final"], mono, aff,
               int(scheme.transient), int(M))
