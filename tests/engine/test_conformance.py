@@ -150,9 +150,10 @@ def test_taichi_path_equals_numpy_path(name):
     and part by 2.4e-4, which is the size of the method's own error there
     (either path against a DOP853 reference at rtol 1e-12: 2.6e-4). Both
     outcomes are as accurate; which one comes out turns on rounding (the
-    engine at 1a2476c passed at 32 steps in its CI run and fails there in a
-    fresh environment with numpy 2.4.6). At 64 steps the paths agree to 1e-12
-    and the method's error is 1.8e-5."""
+    engine at 1a2476c passed at 32 steps in its CI run and fails there on
+    another machine: AMD EPYC without AVX-512, numpy 2.4.6; Taichi compiles
+    for the host CPU). At 64 steps the paths agree to 1e-12 and the method's
+    error is 1.8e-5."""
     m = get_model(name)
     rng = np.random.default_rng(3)
     sch = Scheme(steps_per_period=64, transient=2, record=4, tangent=1)
