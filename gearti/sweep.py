@@ -618,6 +618,10 @@ def run_sweep(spec: Spec, archive=None, progress: bool = True, stop_after: int |
     the caller can give) runs on dask.distributed
     (:func:`gearti.distributed.run_sweep_dask`).
     """
+    from .kernels import arch_name
+    from .kernels.builder import compile_mode
+
+    arch_name(), compile_mode()  # $GEARTI_ARCH and $GEARTI_COMPILE checked before any archive is made
     name = "dask" if scheduler else spec.output.get("executor", "inprocess")
     ex = get_executor(name, **({"scheduler": scheduler} if scheduler else {}))
     return ex.run(spec, archive, progress=progress, stop_after=stop_after,

@@ -80,7 +80,7 @@ import numpy as np
 from . import init, ti_ops
 from ..integrate import NEWTON_ITERS, THETA_MIN, FLAG_DIVERGED, FLAG_EVENTS, FLAG_NONFINITE
 
-__all__ = ["pieces", "tabulate_terms", "use_affine", "affine_tables", "step_maps", "AFFINE_MAX_COEFS", "AFFINE_MAX_BYTES", "prepare", "outputs", "finish", "LAGRANGE_NODES", "lagrange_weights", "interpolation_error", "use_direct_terms", "INTERP_TOL", "light_compile", "LIGHT_COMPILE_SIZE", "compile_light", "LIGHT_RUN_STEPS"]
+__all__ = ["pieces", "tabulate_terms", "use_affine", "affine_tables", "step_maps", "AFFINE_MAX_COEFS", "AFFINE_MAX_BYTES", "prepare", "outputs", "finish", "LAGRANGE_NODES", "lagrange_weights", "interpolation_error", "use_direct_terms", "INTERP_TOL", "light_compile", "LIGHT_COMPILE_SIZE", "compile_light", "compile_mode", "LIGHT_RUN_STEPS"]
 
 ROOT_ITERS = 12      # safeguarded Newton iterations on the Hermite cubic
 NEWTON_STOP = 1e-14  # true-step Newton stops below this fraction of the remaining step
@@ -191,12 +191,19 @@ def compile_light(model, member_steps: int, light: bool | None = None) -> bool:
     are separate kernels, each compiled once and cached."""
     if light is not None:
         return bool(light)
-    env = os.environ.get("GEARTI_COMPILE", "auto").strip().lower()
-    if env not in ("auto", "light", "full", ""):
-        raise ValueError(f"GEARTI_COMPILE = {env!r} must be one of auto, light, full")
-    if env in ("light", "full"):
+    env = compile_mode()
+    if env != "auto":
         return env == "light"
     return model.n_state * model.n_surfaces > LIGHT_COMPILE_SIZE or member_steps < LIGHT_RUN_STEPS
+
+
+def compile_mode() -> str:
+    """``$GEARTI_COMPILE``: ``auto`` (also when unset or empty), ``light`` or
+    ``full``; another value is refused with the valid ones named."""
+    env = os.environ.get("GEARTI_COMPILE", "auto").strip().lower() or "auto"
+    if env not in ("auto", "light", "full"):
+        raise ValueError(f"GEARTI_COMPILE = {env!r} must be one of auto, light, full")
+    return env
 
 
 @contextmanager

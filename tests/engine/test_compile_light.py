@@ -72,3 +72,19 @@ def test_sweep_decides_by_the_whole_sweep(monkeypatch):
     monkeypatch.setattr(E, "run_ensemble", spy)
     run_sweep(spec, None, progress=False)
     assert seen == [False] * 12
+
+
+@pytest.mark.parametrize("var, value, msg", [("GEARTI_COMPILE", "fast", "must be one of auto, light, full"),
+                                             ("GEARTI_ARCH", "tpu", "valid values: cpu, cuda")])
+def test_bad_engine_setting_refused_before_any_archive(var, value, msg, tmp_path, monkeypatch, capsys):
+    from gearti.cli import main
+
+    from .test_sweep import SMALL
+
+    spec = tmp_path / "s.toml"
+    spec.write_text(SMALL)
+    out = tmp_path / "out.zarr"
+    monkeypatch.setenv(var, value)
+    assert main(["run", str(spec), "-o", str(out), "--no-progress"]) == 2
+    assert msg in capsys.readouterr().err
+    assert not out.exists()
