@@ -81,11 +81,9 @@ def run_notebook(tmp_path, monkeypatch):
         nb = nbformat.read(ROOT / "notebooks" / name, as_version=4)
         client = _notebook_client(nbclient)(nb, timeout=timeout, kernel_name="python3",
                                             resources={"metadata": {"path": str(tmp_path)}})
-        t0 = monotonic()
         client.execute()
         outs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
         return SimpleNamespace(
-            seconds=monotonic() - t0,
             rescued=len(client.rescued),
             outputs=outs,
             errors=[f"{o['ename']}: {o['evalue']}" for o in outs if o.get("output_type") == "error"],

@@ -80,7 +80,7 @@ import numpy as np
 from . import init, ti_ops
 from ..integrate import NEWTON_ITERS, THETA_MIN, FLAG_DIVERGED, FLAG_EVENTS, FLAG_NONFINITE
 
-__all__ = ["pieces", "tabulate_terms", "use_affine", "affine_tables", "step_maps", "AFFINE_MAX_COEFS", "AFFINE_MAX_BYTES", "prepare", "outputs", "finish", "LAGRANGE_NODES", "lagrange_weights", "interpolation_error", "use_direct_terms", "INTERP_TOL", "light_compile", "LIGHT_COMPILE_SIZE", "compile_light", "compile_mode", "LIGHT_RUN_STEPS"]
+__all__ = ["pieces", "tabulate_terms", "use_affine", "affine_tables", "step_maps", "AFFINE_MAX_COEFS", "AFFINE_MAX_BYTES", "prepare", "outputs", "finish", "LAGRANGE_NODES", "lagrange_weights", "interpolation_error", "use_direct_terms", "INTERP_TOL", "light_compile", "LIGHT_COMPILE_SIZE", "compile_light", "compile_mode", "always_light", "LIGHT_RUN_STEPS"]
 
 ROOT_ITERS = 12      # safeguarded Newton iterations on the Hermite cubic
 NEWTON_STOP = 1e-14  # true-step Newton stops below this fraction of the remaining step
@@ -177,6 +177,13 @@ LIGHT_COMPILE_SIZE = 64  # n_state * n_surfaces above which a kernel compiles wi
 LIGHT_RUN_STEPS = 20_000_000  # member-steps below which a run's kernel compiles without them
 
 
+def always_light(model) -> bool:
+    """A model whose kernels always compile light: ``n_state * n_surfaces >
+    LIGHT_COMPILE_SIZE`` (the rule of :func:`compile_light` and the default of
+    :func:`light_compile`)."""
+    return model.n_state * model.n_surfaces > LIGHT_COMPILE_SIZE
+
+
 def compile_light(model, member_steps: int, light: bool | None = None) -> bool:
     """Whether a run's kernel compiles light (Taichi's ``advanced_optimization``
     off, see :func:`light_compile`).
@@ -194,7 +201,7 @@ def compile_light(model, member_steps: int, light: bool | None = None) -> bool:
     env = compile_mode()
     if env != "auto":
         return env == "light"
-    return model.n_state * model.n_surfaces > LIGHT_COMPILE_SIZE or member_steps < LIGHT_RUN_STEPS
+    return always_light(model) or member_steps < LIGHT_RUN_STEPS
 
 
 def compile_mode() -> str:
@@ -228,7 +235,7 @@ def light_compile(model, lanes: bool = False, light: bool | None = None):
       level only (float reassociation under fast math).
     """
     changes = {}
-    if model.n_state * model.n_surfaces > LIGHT_COMPILE_SIZE if light is None else light:
+    if always_light(model) if light is None else light:
         changes["advanced_optimization"] = False
     if lanes:
         changes["cfg_optimization"] = False
