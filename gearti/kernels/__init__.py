@@ -58,6 +58,8 @@ def init(num_threads: int | None = None, **taichi_options):
         if name != "cpu" and ti.lang.impl.current_cfg().arch != getattr(ti, name):
             raise RuntimeError(f"GEARTI_ARCH = {name!r}, but Taichi could not start that backend on this machine "
                                f"(it fell back to {ti.lang.impl.current_cfg().arch}); unset GEARTI_ARCH for the CPU")
+        from . import _fastpos
+        _fastpos.install()  # Taichi's position messages formatted once each (compile time)
         _STARTED = True
     return ti
 

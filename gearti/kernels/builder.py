@@ -19,8 +19,8 @@ the model-dependent functions that the ensemble, lane and basin kernels
   tangent columns; for models with at least ``STAGE_LOOP_STATES`` states the
   smooth step's stages run in a runtime loop (``rk4_looped``: the model's
   right-hand side and tangent inlined once, not three and four times;
-  bearing004's kernel compiles in 4 s instead of 16 s, runs within 5 %); the
-  crossing path keeps the written-out stages (``rk4_unrolled``);
+  bearing004's kernel compiles in 4 s instead of 16 s, runs within 5 %), in
+  the smooth step and the crossing path's sub-steps alike;
 * ``affine_step``: the same RK4 step for a model whose right-hand side is
   affine in the state on each side of its surfaces (``affine_state``): one
   matrix-vector product with the step's map from a table
@@ -344,6 +344,53 @@ def use_direct_terms(model, P, N, tab, H) -> bool:
     return out
 
 
+class _Elements:
+    """The elements of a Taichi vector as a read-only sequence, each element's
+    expression made when the model first reads it (``v[i]`` at trace time).
+
+    The model pieces hand the model its state, terms, sides and parameters as
+    these instead of lists built by a ``ti.static`` comprehension: Taichi's AST
+    transformer then does not visit one subscript per element at every call site
+    (planetary001p's surface tests read 2 of 63 parameters, 16 times a step), and
+    an element nobody reads makes no expression. The same expressions otherwise."""
+
+    __slots__ = ("_v", "_n", "_e")
+
+    def __init__(self, v, n):
+        self._v, self._n, self._e = v, n, [None] * n
+
+    def __len__(self):
+        return self._n
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(self._n))]
+        i = int(i)
+        if i < 0:
+            i += self._n
+        if not 0 <= i < self._n:
+            raise IndexError(f"element {i} of a {self._n}-element vector")
+        e = self._e[i]
+        if e is None:
+            from taichi.lang import impl
+            e = self._e[i] = impl.subscript(None, self._v, i)
+        return e
+
+    def __iter__(self):
+        return (self[i] for i in range(self._n))
+
+    def __add__(self, other):
+        return list(self) + list(other)
+
+    def __radd__(self, other):
+        return list(other) + list(self)
+
+
+def _el(v, n):
+    """``v``'s first ``n`` elements as an :class:`_Elements` view (called from ``ti.func`` code at trace time)."""
+    return _Elements(v, n)
+
+
 @lru_cache(maxsize=None)
 def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direct: bool = False):
     """The shared ``ti.func`` pieces for ``model`` with ``N`` steps per period,
@@ -365,23 +412,21 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
 
     @ti.func
     def frhs(x, c, side, p):
-        return ti.Vector(model.rhs(ops, [x[_i] for _i in S(range(ns))], [c[_i] for _i in S(range(nt))], [side[_i] for _i in S(range(nsf))], [p[_i] for _i in S(range(npar))]), dt=ti.f64)
+        return ti.Vector(model.rhs(ops, _el(x, ns), _el(c, nt), _el(side, nsf), _el(p, npar)), dt=ti.f64)
 
     @ti.func
     def fjvp(x, y, c, side, p):
-        return ti.Vector(model.jvp(ops, [x[_i] for _i in S(range(ns))], [y[_i] for _i in S(range(ns))], [c[_i] for _i in S(range(nt))], [side[_i] for _i in S(range(nsf))], [p[_i] for _i in S(range(npar))]), dt=ti.f64)
+        return ti.Vector(model.jvp(ops, _el(x, ns), _el(y, ns), _el(c, nt), _el(side, nsf), _el(p, npar)), dt=ti.f64)
 
     @ti.func
     def terms_at(t, p):
-        return ti.Vector(model.terms(ops, t, [p[_i] for _i in S(range(npar))]), dt=ti.f64)
+        return ti.Vector(model.terms(ops, t, _el(p, npar)), dt=ti.f64)
 
-    @ti.func
-    def gk(k: ti.template(), x, p):
-        return model.surface(ops, k, [x[_i] for _i in S(range(ns))], [p[_i] for _i in S(range(npar))])
+    def gk(k, x, p):
+        return model.surface(ops, k, _el(x, ns), _el(p, npar))
 
-    @ti.func
-    def rk(k: ti.template(), x, f, p):
-        return model.surface_rate(ops, k, [x[_i] for _i in S(range(ns))], [f[_i] for _i in S(range(ns))], [p[_i] for _i in S(range(npar))])
+    def rk(k, x, f, p):
+        return model.surface_rate(ops, k, _el(x, ns), _el(f, ns), _el(p, npar))
 
     @ti.func
     def row(tab: ti.template(), q, r):
@@ -498,10 +543,7 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
 
     @ti.func
     def rk4_unrolled(x, k1, Y, c0, ch, c1, side, p, h):
-        """The four stages written out: models with fewer than STAGE_LOOP_STATES states,
-        and the crossing path's sub-steps of every model (with the stage loop there too,
-        planetary001p's one-tangent kernel compiled slower, 11.6-12.2 s against
-        10.7-10.8 s, seventh session)."""
+        """The four stages written out: models with fewer than STAGE_LOOP_STATES states."""
         x2 = x + 0.5 * h * k1
         k2 = frhs(x2, ch, side, p)
         x3 = x + 0.5 * h * k2
@@ -683,7 +725,7 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
         for k in S(range(nsf)):
             if k == kb:
                 direction = -side[k]
-                xr, snew = model.on_cross(ops, k, direction, [xs[_i] for _i in S(range(ns))], [p[_i] for _i in S(range(npar))])
+                xr, snew = model.on_cross(ops, k, direction, _el(xs, ns), _el(p, npar))
                 xn = ti.Vector(xr, dt=ti.f64)
                 sd[k] = snew
                 if rec >= 0:
@@ -698,12 +740,12 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
             gr = ti.Vector([0.0 for _i in S(range(ns))], dt=ti.f64)
             for k in S(range(nsf)):
                 if k == kb:
-                    gr = ti.Vector(model.surface_grad(k, [xs[_i] for _i in S(range(ns))], [p[_i] for _i in S(range(npar))]), dt=ti.f64)
+                    gr = ti.Vector(model.surface_grad(k, _el(xs, ns), _el(p, npar)), dt=ti.f64)
             if S(reset):
                 Rm = ti.Matrix.identity(ti.f64, ns)
                 for k in S(range(nsf)):
                     if k == kb:
-                        Rm = ti.Matrix(model.reset_jacobian(ops, k, -side[k], [xs[_i] for _i in S(range(ns))], [p[_i] for _i in S(range(npar))]), dt=ti.f64)
+                        Rm = ti.Matrix(model.reset_jacobian(ops, k, -side[k], _el(xs, ns), _el(p, npar)), dt=ti.f64)
                 RY = Rm @ Ys
                 Yn = RY + (fn - Rm @ fm).outer_product(gr @ Ys) / gr.dot(fm)
             else:
@@ -740,7 +782,7 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
                     ln = h - tc
                 cm = terms_in_step(tab, q, j, tc + 0.5 * ln, h, p)
                 cs = terms_in_step(tab, q, j, tc + ln, h, p)
-                xs, Ys = rk4_unrolled(xo, fo, Yo, co, cm, cs, side, p, ln)
+                xs, Ys = rk4(xo, fo, Yo, co, cm, cs, side, p, ln)
                 fs = frhs(xs, cs, side, p)
                 if phase == 3:
                     xt, ft, Yt = xs, fs, Ys

@@ -1,0 +1,108 @@
+"""The compile-time measures of the eighth session do not change what they touch.
+
+* ``gearti.kernels._fastpos``: Taichi's source-position messages are memoised; every
+  message must be the string Taichi itself builds, and a compile error must still point
+  at the line that caused it, whichever call site reached it first.
+* ``gearti.kernels.builder._Elements``: the model pieces hand the model lazy element views
+  instead of lists; indexing, slices, iteration and concatenation must give the values of
+  the vector (checked inside a kernel against numpy).
+"""
+import ast
+import inspect
+import textwrap
+
+import numpy as np
+import pytest
+
+ti = pytest.importorskip("taichi")
+
+from gearti.kernels import init  # noqa: E402
+
+
+def _contexts():
+    """An ASTTransformerContext for a real gearti ti.func source, and its AST."""
+    init()
+    from taichi.lang.ast.ast_transformer_utils import ASTTransformerContext
+    from gearti.kernels import builder
+
+    fn = builder.pieces.__wrapped__  # the lru_cache-d builder: hundreds of nodes, nested functions
+    src, start = inspect.getsourcelines(fn)
+    tree = ast.parse(textwrap.dedent("".join(src)))
+
+    class _F:  # what get_pos_info reads of the function: its name
+        func = fn
+
+    ctx = ASTTransformerContext(func=_F(), file=inspect.getsourcefile(fn), src=src,
+                                start_lineno=start)
+    return ctx, tree
+
+
+def test_memoised_position_messages_equal_taichi_s_own():
+    from taichi.lang.ast.ast_transformer_utils import ASTTransformerContext
+
+    ctx, tree = _contexts()
+    patched = ASTTransformerContext.get_pos_info
+    original = getattr(patched, "__wrapped__", None)
+    assert original is not None, "gearti.kernels.init() did not install the position-message memo"
+    nodes = [n for n in ast.walk(tree) if isinstance(n, (ast.stmt, ast.expr))]
+    assert len(nodes) > 1000
+    for _round in range(2):  # the second round is answered from the memo
+        for n in nodes:
+            assert patched(ctx, n) == original(ctx, n)
+    # a key that merged two nodes would hand one of them the other's message in round two
+
+
+def test_compile_error_still_names_its_line():
+    init()
+
+    @ti.func
+    def bad(x):
+        return x + undefined_name_here  # noqa: F821  (line reported below)
+
+    @ti.kernel
+    def k1(a: ti.f64) -> ti.f64:
+        return bad(a)
+
+    @ti.kernel
+    def k2(a: ti.f64) -> ti.f64:
+        y = a * 2.0
+        return bad(y)
+
+    line = inspect.getsourcelines(bad)[1] + 2
+    for k in (k1, k2):  # the same ti.func reached from two kernels: both errors name its line
+        with pytest.raises(Exception) as e:
+            k(1.0)
+        msg = str(e.value)
+        assert f"line {line}" in msg and "undefined_name_here" in msg
+
+
+def test_element_views_inside_a_kernel():
+    init()
+    from gearti.kernels.builder import _el
+
+    n = 7
+    v_np = np.arange(1.0, n + 1.0) ** 2
+    out = ti.field(ti.f64, shape=8)
+
+    def reads(e):
+        """Python at trace time, as a model's code is: index, negative index, slice, iterate, concatenate."""
+        first_last = e[0] + e[-1]
+        sl = e[2:5]
+        tail = e[n - 2:]
+        both = e + [100.0]
+        pre = [10.0] + e
+        return (first_last, sl[0] + sl[1] + sl[2], tail[0] * tail[1], sum(x for x in e), len(e) * 1.0,
+                both[-1] + both[0], pre[0] + pre[n], e[3])
+
+    @ti.kernel
+    def k(a: ti.types.ndarray()):
+        v = ti.Vector([a[i] for i in ti.static(range(n))], dt=ti.f64)
+        r = reads(_el(v, n))
+        for i in ti.static(range(8)):
+            out[i] = r[i]
+
+    k(v_np)
+    expect = reads(list(v_np))
+    np.testing.assert_array_equal(out.to_numpy(), np.array(expect))
+    with pytest.raises(IndexError):
+        _el(np.zeros(3), 3)[3]
