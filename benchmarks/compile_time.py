@@ -4,10 +4,15 @@
     python benchmarks/compile_time.py spur000:t1 helical002:tn planetary_full4:t1
     PYTHONPATH=/path/to/old/checkout python benchmarks/compile_time.py spur000:t0   # another engine
     python benchmarks/compile_time.py --light planetary001:t1 helical002:t1   # light against full kernels
+    python benchmarks/compile_time.py --reps 3 --engines /tmp/old,/work/main planetary001p:t1   # A/B, alternating
 
 ``--light``: each case twice, its kernel compiled light and full (``GEARTI_COMPILE=light`` / ``full``),
 each followed by a timed run of 512 members x 64 steps x 20 periods on the same
 kernel (best of 3, CPU time, one thread): what a light compile saves and what it costs to run.
+
+``--reps R``: every case R times, then its minimum and median (the machines are shared: the
+minimum is the figure the load disturbs least). ``--engines P1,P2``: each repetition runs the
+case with PYTHONPATH=P1, then P2 (two checkouts), so both see the same drift.
 
 Each case runs in a fresh process (GEARTI_TI_CACHE=0, one thread) with a one-member, two-period
 ensemble; the time of that first call (imports excluded) is the compile plus a negligible run. A case is MODEL:KERNEL with KERNEL
@@ -17,8 +22,10 @@ with N planets. Prints one line per case.
 """
 import os
 import resource
+import statistics
 import subprocess
 import sys
+import tempfile
 
 DEFAULT = ["spur000:t0", "spur000:t1", "spur000:lanes8", "multistate003:t1", "bearing004:t1"]
 
@@ -68,27 +75,54 @@ def _child_cpu():
     return r.ru_utime + r.ru_stime
 
 
+def _options(args):
+    """``--light``, ``--reps R``, ``--engines P1,P2``; the rest are cases."""
+    light, reps, engines, cases = False, 1, [None], []
+    it = iter(args)
+    for a in it:
+        if a == "--light":
+            light = True
+        elif a == "--reps":
+            reps = int(next(it))
+        elif a == "--engines":
+            engines = next(it).split(",")
+        else:
+            cases.append(a)
+    return light, reps, engines, cases or DEFAULT
+
+
 def main(argv=None):
-    args = list(argv if argv is not None else sys.argv[1:])
-    light = "--light" in args
-    cases = [a for a in args if a != "--light"] or DEFAULT
-    env = dict(os.environ, GEARTI_TI_CACHE="0", GEARTI_THREADS="1")
+    light, reps, engines, cases = _options(list(argv if argv is not None else sys.argv[1:]))
+    base = dict(os.environ, GEARTI_TI_CACHE="0", GEARTI_THREADS="1")
+    # children run outside the repository, so that PYTHONPATH (or --engines) picks the gearti
+    # they import: `python -c` puts the current folder first on sys.path
+    cwd = tempfile.mkdtemp(prefix="gearti_compile_time_")
     for case in cases:
         name, _, kernel = case.partition(":")
         if kernel not in ("t0", "t1", "tn", "lanes8"):
             raise SystemExit(f"case {case!r}: KERNEL must be one of t0, t1, tn, lanes8")
-        for mode in (("light", "full") if light else ("auto",)):
-            c0 = _child_cpu()
-            r = subprocess.run([sys.executable, "-c", CASE, name, kernel, mode], env=env, capture_output=True,
-                               text=True)
-            secs = [float(ln.split()[1]) for ln in r.stdout.splitlines() if ln.startswith("SECONDS ")]
-            run = [float(ln.split()[1]) for ln in r.stdout.splitlines() if ln.startswith("RUN ")]
-            if r.returncode != 0 or not secs:
-                print(f"{case:24s} FAILED: {(r.stderr.strip().splitlines() or ['?'])[-1]}", flush=True)
-                continue
-            extra = f", {mode}: run {run[0]:.3f} s CPU, process {_child_cpu() - c0:.1f} s CPU" if run else ""
-            print(f"{case:24s} {secs[0]:7.1f} s  (first call, import excluded; load {os.getloadavg()[0]:.1f}{extra})",
-                  flush=True)
+        times = {}
+        for _rep in range(reps):
+            for eng in engines:  # engines alternate within a repetition: the machine's drift hits both
+                env = dict(base, PYTHONPATH=eng) if eng else base
+                for mode in (("light", "full") if light else ("auto",)):
+                    c0 = _child_cpu()
+                    r = subprocess.run([sys.executable, "-c", CASE, name, kernel, mode], env=env, cwd=cwd,
+                                       capture_output=True, text=True)
+                    secs = [float(ln.split()[1]) for ln in r.stdout.splitlines() if ln.startswith("SECONDS ")]
+                    run = [float(ln.split()[1]) for ln in r.stdout.splitlines() if ln.startswith("RUN ")]
+                    label = case + (f" [{eng}]" if eng else "")
+                    if r.returncode != 0 or not secs:
+                        print(f"{label:24s} FAILED: {(r.stderr.strip().splitlines() or ['?'])[-1]}", flush=True)
+                        continue
+                    times.setdefault((eng, mode), []).append(secs[0])
+                    extra = f", {mode}: run {run[0]:.3f} s CPU, process {_child_cpu() - c0:.1f} s CPU" if run else ""
+                    print(f"{label:24s} {secs[0]:7.1f} s  (first call, import excluded; "
+                          f"load {os.getloadavg()[0]:.1f}{extra})", flush=True)
+        if reps > 1:
+            for (eng, mode), v in times.items():
+                print(f"{case:24s} {eng or '':s} {mode}: min {min(v):.1f} s, median {statistics.median(v):.1f} s "
+                      f"of {len(v)}", flush=True)
 
 
 if __name__ == "__main__":
