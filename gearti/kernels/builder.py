@@ -523,8 +523,11 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
                 for j in S(range(ntan)):  # static column index: no dynamically indexed local matrices
                     accY, Ys = tangent_stage(j, xs, Y, Ys, accY, c, side, p, w, a)
             elif S(ntan > TANGENT_UNROLL):
-                for j in range(ntan):
-                    accY, Ys = tangent_stage(j, xs, Y, Ys, accY, c, side, p, w, a)
+                for j in range(ntan):  # tangent_stage written out: no copies of the matrices in and out
+                    lj = fjvp(xs, ti.Vector([Ys[i, j] for i in S(range(ns))], dt=ti.f64), c, side, p)
+                    for i in S(range(ns)):
+                        accY[i, j] += w * lj[i]
+                        Ys[i, j] = Y[i, j] + a * lj[i]
             xs = x + a * k
         xn = x + h / 6.0 * acc
         Yn = Y
@@ -741,16 +744,32 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
             for k in S(range(nsf)):
                 if k == kb:
                     gr = ti.Vector(model.surface_grad(k, _el(xs, ns), _el(p, npar)), dt=ti.f64)
+            Rm = ti.Matrix.identity(ti.f64, ns)
             if S(reset):
-                Rm = ti.Matrix.identity(ti.f64, ns)
                 for k in S(range(nsf)):
                     if k == kb:
                         Rm = ti.Matrix(model.reset_jacobian(ops, k, -side[k], _el(xs, ns), _el(p, npar)), dt=ti.f64)
-                RY = Rm @ Ys
-                Yn = RY + (fn - Rm @ fm).outer_product(gr @ Ys) / gr.dot(fm)
+            if S(ntan <= TANGENT_UNROLL):
+                if S(reset):
+                    RY = Rm @ Ys
+                    Yn = RY + (fn - Rm @ fm).outer_product(gr @ Ys) / gr.dot(fm)
+                else:
+                    # identity reset: a rank-one update, O(n ntan) instead of a matrix product
+                    Yn = Ys + (fn - fm).outer_product(gr @ Ys) / gr.dot(fm)
             else:
-                # identity reset: a rank-one update, O(n ntan) instead of a matrix product
-                Yn = Ys + (fn - fm).outer_product(gr @ Ys) / gr.dot(fm)
+                # many columns: the same update column by column in a runtime loop (compile time)
+                u = fn - fm
+                if S(reset):
+                    u = fn - Rm @ fm
+                dd = gr.dot(fm)
+                for c in range(ntan):
+                    y = ti.Vector([Ys[i, c] for i in S(range(ns))], dt=ti.f64)
+                    gy = gr.dot(y)
+                    ry = y
+                    if S(reset):
+                        ry = Rm @ y
+                    for i in S(range(ns)):
+                        Yn[i, c] = ry[i] + u[i] * gy / dd
         return xn, fn, sd, Yn
 
     @ti.func

@@ -106,3 +106,43 @@ def test_element_views_inside_a_kernel():
     np.testing.assert_array_equal(out.to_numpy(), np.array(expect))
     with pytest.raises(IndexError):
         _el(np.zeros(3), 3)[3]
+
+
+_COLUMN_LOOP = r"""
+import sys, numpy as np
+import gearti.kernels.builder as b
+b.TANGENT_UNROLL = int(sys.argv[1])    # 0: every tangent column in the runtime loop
+from gearti.integrate import Scheme
+from gearti.models import get_model
+from gearti.kernels.ensemble import run_ensemble
+m = get_model("multistate003")          # impacts: a reset with its own Jacobian in the saltation
+P = m.pack(dict(w=0.76, xi=0.05, kappa=0.25, E=0.12, D=1.0, R=0.9, friction=1, sepdamp=0.0, F=0.02))
+x0 = np.array([[1.02, 0.0], [1.0, 0.1], [0.9, -0.2]])
+r = run_ensemble(m, np.repeat(P[None], 3, 0), x0, Scheme(steps_per_period=256, transient=100, record=12, tangent=2),
+                 monodromies=True)
+np.savez(sys.argv[2], **{k: v for k, v in r.items() if isinstance(v, np.ndarray)})
+"""
+
+
+def test_tangent_column_loop_equals_unrolled_columns(tmp_path):
+    """The column loop (more than TANGENT_UNROLL tangent columns: the RK4 of the columns and the
+    saltation, reset Jacobian included, column by column) gives the unrolled columns' monodromies
+    through impacts. Models with a reset have two states, so only this test runs that loop with a
+    reset: a fresh process with TANGENT_UNROLL = 0 against one with the default."""
+    import os
+    import subprocess
+    import sys
+
+    out = {}
+    for unroll in (0, 2):
+        f = tmp_path / f"u{unroll}.npz"
+        env = dict(os.environ, GEARTI_TI_CACHE="0")
+        r = subprocess.run([sys.executable, "-c", _COLUMN_LOOP, str(unroll), str(f)], env=env, cwd=tmp_path,
+                           capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stderr[-2000:]
+        out[unroll] = np.load(f)
+    a, b = out[0], out[2]
+    assert a["crossings"].sum() > 20 and (a["crossings"] == b["crossings"]).all()  # impacts, the same ones
+    assert (a["flag"] == 0).all()
+    np.testing.assert_allclose(a["monodromy"], b["monodromy"], rtol=0, atol=1e-9 * np.abs(b["monodromy"]).max())
+    np.testing.assert_allclose(a["strobe"], b["strobe"], rtol=0, atol=1e-12)
