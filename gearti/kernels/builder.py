@@ -780,8 +780,9 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
         remainder; 1: sub-step to the candidate crossing time s, then a Newton
         update of s (or the crossing); 3: trial sub-step over the remainder."""
         xo, fo, Yo = x, f0, Y
-        xt, ft, Yt = x1, f1, Y1
-        xs, fs, Ys = x, f0, Y
+        # the latest sub-step's end (at first the trial's): phase 0 tests it as the trial over the
+        # remainder; phases 1 and 3 overwrite it first, so no separate trial copy is kept
+        xs, fs, Ys = x1, f1, Y1
         co = row(tab, q, 2 * j)
         cs = co
         tc = 0.0
@@ -804,14 +805,13 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
                 xs, Ys = rk4(xo, fo, Yo, co, cm, cs, side, p, ln)
                 fs = frhs(xs, cs, side, p)
                 if phase == 3:
-                    xt, ft, Yt = xs, fs, Ys
                     phase = 0
             cross_now = 0
             if phase == 0:
                 rem = h - tc
-                th, kb = earliest(xo, fo, xt, ft, side, p, rem)
+                th, kb = earliest(xo, fo, xs, fs, side, p, rem)
                 if kb < 0:
-                    xo, fo, Yo = xt, ft, Yt
+                    xo, fo, Yo = xs, fs, Ys
                     done = 1
                 else:
                     s = th * rem
