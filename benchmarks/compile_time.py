@@ -10,6 +10,10 @@
 each followed by a timed run of 512 members x 64 steps x 20 periods on the same
 kernel (best of 3, CPU time, one thread): what a light compile saves and what it costs to run.
 
+``--warm``: each case twice with Taichi's offline cache on, in a fresh folder: the first call
+compiles and fills the cache (cold), the second loads the kernel from it (warm), as a second
+sweep of the same (model, scheme) in a new process does.
+
 ``--reps R``: every case R times, then its minimum and median (the machines are shared: the
 minimum is the figure the load disturbs least). ``--engines P1,P2``: each repetition runs the
 case with PYTHONPATH=P1, then P2 (two checkouts), so both see the same drift.
@@ -76,23 +80,27 @@ def _child_cpu():
 
 
 def _options(args):
-    """``--light``, ``--reps R``, ``--engines P1,P2``; the rest are cases."""
-    light, reps, engines, cases = False, 1, [None], []
+    """``--light``, ``--warm``, ``--reps R``, ``--engines P1,P2``; the rest are cases."""
+    light, warm, reps, engines, cases = False, False, 1, [None], []
     it = iter(args)
     for a in it:
         if a == "--light":
             light = True
+        elif a == "--warm":
+            warm = True
         elif a == "--reps":
             reps = int(next(it))
         elif a == "--engines":
-            engines = next(it).split(",")
+            engines = [os.path.abspath(e) for e in next(it).split(",")]  # the children run elsewhere
         else:
             cases.append(a)
-    return light, reps, engines, cases or DEFAULT
+    if light and warm:
+        raise SystemExit("--light and --warm: one at a time")
+    return light, warm, reps, engines, cases or DEFAULT
 
 
 def main(argv=None):
-    light, reps, engines, cases = _options(list(argv if argv is not None else sys.argv[1:]))
+    light, warm, reps, engines, cases = _options(list(argv if argv is not None else sys.argv[1:]))
     base = dict(os.environ, GEARTI_TI_CACHE="0", GEARTI_THREADS="1")
     # children run outside the repository, so that PYTHONPATH (or --engines) picks the gearti
     # they import: `python -c` puts the current folder first on sys.path
@@ -105,9 +113,11 @@ def main(argv=None):
         for _rep in range(reps):
             for eng in engines:  # engines alternate within a repetition: the machine's drift hits both
                 env = dict(base, PYTHONPATH=eng) if eng else base
-                for mode in (("light", "full") if light else ("auto",)):
+                if warm:  # Taichi's offline cache on, in a fresh folder: the first call fills it
+                    env = dict(env, GEARTI_TI_CACHE="1", TI_OFFLINE_CACHE_FILE_PATH=tempfile.mkdtemp(dir=cwd))
+                for mode in (("light", "full") if light else ("cold", "warm") if warm else ("auto",)):
                     c0 = _child_cpu()
-                    r = subprocess.run([sys.executable, "-c", CASE, name, kernel, mode], env=env, cwd=cwd,
+                    r = subprocess.run([sys.executable, "-c", CASE, name, kernel, mode if light else "auto"], env=env, cwd=cwd,
                                        capture_output=True, text=True)
                     secs = [float(ln.split()[1]) for ln in r.stdout.splitlines() if ln.startswith("SECONDS ")]
                     run = [float(ln.split()[1]) for ln in r.stdout.splitlines() if ln.startswith("RUN ")]
@@ -116,7 +126,8 @@ def main(argv=None):
                         print(f"{label:24s} FAILED: {(r.stderr.strip().splitlines() or ['?'])[-1]}", flush=True)
                         continue
                     times.setdefault((eng, mode), []).append(secs[0])
-                    extra = f", {mode}: run {run[0]:.3f} s CPU, process {_child_cpu() - c0:.1f} s CPU" if run else ""
+                    extra = f", {mode}: run {run[0]:.3f} s CPU, process {_child_cpu() - c0:.1f} s CPU" if run else (
+                        f", {mode}" if warm else "")
                     print(f"{label:24s} {secs[0]:7.1f} s  (first call, import excluded; "
                           f"load {os.getloadavg()[0]:.1f}{extra})", flush=True)
         if reps > 1:
