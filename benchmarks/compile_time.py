@@ -26,6 +26,7 @@ with N planets. Prints one line per case.
 """
 import os
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -84,14 +85,23 @@ def _options(args):
     light, warm, reps, engines, cases = False, False, 1, [None], []
     it = iter(args)
     for a in it:
-        if a == "--light":
+        if a in ("--reps", "--engines"):
+            v = next(it, None)
+            if v is None:
+                raise SystemExit(f"{a} needs a value")
+            if a == "--reps":
+                reps = int(v)
+                if reps < 1:
+                    raise SystemExit(f"--reps = {reps}: at least 1")
+            else:
+                parts = [e for e in v.split(",") if e.strip()]
+                if not parts:
+                    raise SystemExit("--engines: one or more checkout paths, comma-separated")
+                engines = [os.path.abspath(e) for e in parts]  # the children run elsewhere
+        elif a == "--light":
             light = True
         elif a == "--warm":
             warm = True
-        elif a == "--reps":
-            reps = int(next(it))
-        elif a == "--engines":
-            engines = [os.path.abspath(e) for e in next(it).split(",")]  # the children run elsewhere
         else:
             cases.append(a)
     if light and warm:
@@ -102,6 +112,8 @@ def _options(args):
 def main(argv=None):
     light, warm, reps, engines, cases = _options(list(argv if argv is not None else sys.argv[1:]))
     base = dict(os.environ, GEARTI_TI_CACHE="0", GEARTI_THREADS="1")
+    if base.get("PYTHONPATH"):  # absolute: the children run in another folder
+        base["PYTHONPATH"] = os.pathsep.join(os.path.abspath(e) for e in base["PYTHONPATH"].split(os.pathsep) if e)
     # children run outside the repository, so that PYTHONPATH (or --engines) picks the gearti
     # they import: `python -c` puts the current folder first on sys.path
     cwd = tempfile.mkdtemp(prefix="gearti_compile_time_")
@@ -113,8 +125,10 @@ def main(argv=None):
         for _rep in range(reps):
             for eng in engines:  # engines alternate within a repetition: the machine's drift hits both
                 env = dict(base, PYTHONPATH=eng) if eng else base
+                cache = None
                 if warm:  # Taichi's offline cache on, in a fresh folder: the first call fills it
-                    env = dict(env, GEARTI_TI_CACHE="1", TI_OFFLINE_CACHE_FILE_PATH=tempfile.mkdtemp(dir=cwd))
+                    cache = tempfile.mkdtemp(dir=cwd)
+                    env = dict(env, GEARTI_TI_CACHE="1", TI_OFFLINE_CACHE_FILE_PATH=cache)
                 for mode in (("light", "full") if light else ("cold", "warm") if warm else ("auto",)):
                     c0 = _child_cpu()
                     r = subprocess.run([sys.executable, "-c", CASE, name, kernel, mode if light else "auto"], env=env, cwd=cwd,
@@ -124,16 +138,22 @@ def main(argv=None):
                     label = case + (f" [{eng}]" if eng else "")
                     if r.returncode != 0 or not secs:
                         print(f"{label:24s} FAILED: {(r.stderr.strip().splitlines() or ['?'])[-1]}", flush=True)
+                        if warm:
+                            break  # no cold call, no warm one
                         continue
                     times.setdefault((eng, mode), []).append(secs[0])
                     extra = f", {mode}: run {run[0]:.3f} s CPU, process {_child_cpu() - c0:.1f} s CPU" if run else (
                         f", {mode}" if warm else "")
                     print(f"{label:24s} {secs[0]:7.1f} s  (first call, import excluded; "
                           f"load {os.getloadavg()[0]:.1f}{extra})", flush=True)
+                if cache:
+                    shutil.rmtree(cache, ignore_errors=True)
         if reps > 1:
             for (eng, mode), v in times.items():
                 print(f"{case:24s} {eng or '':s} {mode}: min {min(v):.1f} s, median {statistics.median(v):.1f} s "
                       f"of {len(v)}", flush=True)
+
+    shutil.rmtree(cwd, ignore_errors=True)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ planetary001p's one-tangent kernel visits 94 000 nodes, and formatting took
 about a third of its first compile (``benchmarks/compile_time.py``, eighth
 session). :func:`install` wraps ``ASTTransformerContext.get_pos_info`` in a
 memo keyed by everything the message is built from (the function's file, first
-line, name and indent, the node's type and span, and its source line), so each
+line, name and indent, the node's type and span, and its source lines), so each
 message is formatted once per process and the result is the same string.
 """
 from __future__ import annotations
@@ -20,9 +20,11 @@ _INSTALLED = False
 def _key(ctx, node):
     body = getattr(node, "body", None)
     first = body[0].lineno if isinstance(body, list) and body and hasattr(body[0], "lineno") else -1
+    # every source line of the node's span (a superset of the lines the message prints): the same
+    # file can hold other source later in a process (a reloaded module, IPython's cells)
     return (ctx.file, ctx.lineno_offset, ctx.func.func.__name__, ctx.indent, type(node).__name__,
             node.lineno, node.end_lineno, node.col_offset, node.end_col_offset, first,
-            ctx.src[node.lineno - 1], ctx.src[node.end_lineno - 1])
+            tuple(ctx.src[node.lineno - 1:node.end_lineno]))
 
 
 def install():

@@ -146,3 +146,27 @@ def test_tangent_column_loop_equals_unrolled_columns(tmp_path):
     assert (a["flag"] == 0).all()
     np.testing.assert_allclose(a["monodromy"], b["monodromy"], rtol=0, atol=1e-9 * np.abs(b["monodromy"]).max())
     np.testing.assert_allclose(a["strobe"], b["strobe"], rtol=0, atol=1e-12)
+
+
+def test_memo_sees_every_line_of_a_multi_line_node():
+    """Two sources of the same file, first line and name (an edited module reloaded, or IPython's
+    cells, all named alike) that differ only inside a multi-line statement must not share a
+    message: the key holds every source line the message prints."""
+    init()
+    from taichi.lang.ast.ast_transformer_utils import ASTTransformerContext
+
+    def f():
+        pass
+
+    class _F:
+        func = f
+
+    msgs = []
+    for middle in ("1.0", "undefined_thing"):
+        src = f"def f(x):\n    y = g(x,\n          {middle},\n          x)\n    return y\n"
+        ctx = ASTTransformerContext(func=_F(), file="/same/file.py", src=src.splitlines(True), start_lineno=10)
+        node = ast.parse(src).body[0].body[0]
+        msg = ctx.get_pos_info(node)
+        assert msg == ASTTransformerContext.get_pos_info.__wrapped__(ctx, node)
+        msgs.append(msg)
+    assert "undefined_thing" in msgs[1] and "undefined_thing" not in msgs[0]
