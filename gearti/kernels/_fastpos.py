@@ -18,12 +18,11 @@ _INSTALLED = False
 
 
 def _key(ctx, node):
-    body = getattr(node, "body", None)
-    first = body[0].lineno if isinstance(body, list) and body and hasattr(body[0], "lineno") else -1
-    # every source line of the node's span (a superset of the lines the message prints): the same
-    # file can hold other source later in a process (a reloaded module, IPython's cells)
+    # every source line of the node's span (a superset of the lines the message prints, and they
+    # fix where a block's body starts): the same file can hold other source later in a process
+    # (a reloaded module, IPython's cells)
     return (ctx.file, ctx.lineno_offset, ctx.func.func.__name__, ctx.indent, type(node).__name__,
-            node.lineno, node.end_lineno, node.col_offset, node.end_col_offset, first,
+            node.lineno, node.end_lineno, node.col_offset, node.end_col_offset,
             tuple(ctx.src[node.lineno - 1:node.end_lineno]))
 
 
