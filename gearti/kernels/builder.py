@@ -36,6 +36,16 @@ the model-dependent functions that the ensemble, lane and basin kernels
   sub-step from there, the crossing, the remainder, up to ``max_events``
   times;
 * ``step_member``: a fast step plus, when needed, the crossing path;
+* deferred tangents (more than ``TANGENT_UNROLL`` columns: full tangent
+  matrices, continuation's monodromies): the state steps first
+  (``rk4_stages``, which also returns the stage states, or ``affine_state``),
+  and the columns follow a step or sub-step only once it is accepted
+  (``tangent_along``, column by column, or ``affine_tangent``): after the
+  hull test, after a crossing is located, after the last remainder. The
+  trial step and the Newton iterates of a crossing then cost no tangent work,
+  and the crossing loop carries one tangent matrix instead of two (planetary001p,
+  16 x 16: a quarter less code to compile, 28 % less run time at 5 crossings
+  per member-period, docs/engine.md);
 * ``health``: the non-finite / diverged flag.
 
 Cost of a crossing. The terms inside the step come from the table (no
@@ -404,6 +414,9 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
     # first-order end update below this fraction of the step (not with tangents:
     # they would need the same update; not in exact mode)
     extrap = 0.0 if (exact or ntan > 0) else NEWTON_EXTRAP
+    # many tangent columns: the state steps first, the tangents follow accepted (sub-)steps only
+    # (compile time and run time; "deferred tangents" in the module docstring)
+    deferred = ntan > TANGENT_UNROLL
     direct = exact or direct
     reset = model.has_own("on_cross")   # else the reset is the identity
     den = [math.prod(m - n for n in LAGRANGE_NODES if n != m) for m in LAGRANGE_NODES]
@@ -493,6 +506,23 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
         return accY, Ys
 
     @ti.func
+    def stage(st, c0, ch, c1, h):
+        """RK4 stage st (a runtime index): its terms, its weight in the sum (1, 2, 2, 1) and
+        the step fraction to the next stage's state (h/2, h/2, h, unused)."""
+        c = ch
+        if st == 0:
+            c = c0
+        elif st == 3:
+            c = c1
+        w = 2.0
+        if st == 0 or st == 3:
+            w = 1.0
+        a = 0.5 * h
+        if st == 2:
+            a = h
+        return c, w, a
+
+    @ti.func
     def rk4_looped(x, k1, Y, c0, ch, c1, side, p, h):
         """:func:`rk4` with its stages in a runtime loop, so the model's right-hand side
         and tangent are inlined once each instead of three and four times: the kernel
@@ -504,20 +534,10 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
         xs = x
         Ys = Y
         for st in range(4):
-            c = ch
-            if st == 0:
-                c = c0
-            elif st == 3:
-                c = c1
+            c, w, a = stage(st, c0, ch, c1, h)
             k = k1
             if st > 0:
                 k = frhs(xs, c, side, p)
-            w = 2.0
-            if st == 0 or st == 3:
-                w = 1.0
-            a = 0.5 * h
-            if st == 2:
-                a = h
             acc += w * k
             if S(0 < ntan <= TANGENT_UNROLL):
                 for j in S(range(ntan)):  # static column index: no dynamically indexed local matrices
@@ -547,17 +567,76 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
     @ti.func
     def rk4_unrolled(x, k1, Y, c0, ch, c1, side, p, h):
         """The four stages written out: models with fewer than STAGE_LOOP_STATES states."""
+        xn, x2, x3, x4 = unrolled_stages(x, k1, ch, c1, side, p, h)
+        Yn = Y
+        if S(ntan > 0):
+            Yn = tangent_step(x, x2, x3, x4, Y, c0, ch, c1, side, p, h)
+        return xn, Yn
+
+    @ti.func
+    def unrolled_stages(x, k1, ch, c1, side, p, h):
+        """The state part of :func:`rk4_unrolled`: the step's end and its stage states 2 to 4."""
         x2 = x + 0.5 * h * k1
         k2 = frhs(x2, ch, side, p)
         x3 = x + 0.5 * h * k2
         k3 = frhs(x3, ch, side, p)
         x4 = x + h * k3
         k4 = frhs(x4, c1, side, p)
-        xn = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        return x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4), x2, x3, x4
+
+    @ti.func
+    def rk4_stages(x, k1, c0, ch, c1, side, p, h):
+        """The state part of :func:`rk4` (the same operations in the same order) and its four
+        stage states, rows of a 4 x ns matrix, for :func:`tangent_along` (deferred tangents)."""
+        XS = ti.Matrix.zero(ti.f64, 4, ns)
+        xn = x
+        if S(ns >= STAGE_LOOP_STATES):
+            acc = ti.Vector([0.0 for _i in S(range(ns))], dt=ti.f64)
+            xs = x
+            for st in range(4):
+                c, w, a = stage(st, c0, ch, c1, h)
+                k = k1
+                if st > 0:
+                    k = frhs(xs, c, side, p)
+                for i in S(range(ns)):
+                    XS[st, i] = xs[i]
+                acc += w * k
+                xs = x + a * k
+            xn = x + h / 6.0 * acc
+        else:
+            xn, x2, x3, x4 = unrolled_stages(x, k1, ch, c1, side, p, h)
+            for i in S(range(ns)):
+                XS[0, i] = x[i]
+                XS[1, i] = x2[i]
+                XS[2, i] = x3[i]
+                XS[3, i] = x4[i]
+        return xn, XS
+
+    @ti.func
+    def tangent_along(XS, Y, c0, ch, c1, side, p, h):
+        """RK4 of the tangent columns along a step whose stage states :func:`rk4_stages`
+        returned: the columns of :func:`rk4`'s tangent step, column by column (one column's
+        stage values at a time, no matrix temporaries; the model's tangent inlined once)."""
         Yn = Y
-        if S(ntan > 0):
+        if S(ns >= STAGE_LOOP_STATES):
+            for j in range(ntan):
+                y = ti.Vector([Y[i, j] for i in S(range(ns))], dt=ti.f64)
+                acc = ti.Vector([0.0 for _i in S(range(ns))], dt=ti.f64)
+                ys = y
+                for st in range(4):
+                    c, w, a = stage(st, c0, ch, c1, h)
+                    lj = fjvp(ti.Vector([XS[st, i] for i in S(range(ns))], dt=ti.f64), ys, c, side, p)
+                    acc += w * lj
+                    ys = y + a * lj
+                for i in S(range(ns)):
+                    Yn[i, j] = Y[i, j] + h / 6.0 * acc[i]
+        else:
+            x = ti.Vector([XS[0, i] for i in S(range(ns))], dt=ti.f64)
+            x2 = ti.Vector([XS[1, i] for i in S(range(ns))], dt=ti.f64)
+            x3 = ti.Vector([XS[2, i] for i in S(range(ns))], dt=ti.f64)
+            x4 = ti.Vector([XS[3, i] for i in S(range(ns))], dt=ti.f64)
             Yn = tangent_step(x, x2, x3, x4, Y, c0, ch, c1, side, p, h)
-        return xn, Yn
+        return Yn
 
     @ti.func
     def side_of(x, p):
@@ -772,17 +851,44 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
                         Yn[i, c] = ry[i] + u[i] * gy / dd
         return xn, fn, sd, Yn
 
+    def _unless_deferred(M):
+        # trace time: M, or a 1 x 1 placeholder where the deferred tangents need no copy of it
+        return ti.Matrix.zero(ti.f64, 1, 1) if deferred else M
+
     @ti.func
     def crossing_path(x, f0, x1, f1, Y, Y1, side, p, tab: ti.template(), q, j, h, cross: ti.template(), mbr, rec):
-        """Step j (state x, field f0, trial end x1, f1) with its crossings located.
+        """Step j (state x, field f0, tangents Y; trial end x1, f1, Y1) with its crossings located."""
+        xn, fn, Yn, sd, st, trial = crossing_loop(x, f0, x1, f1, Y, Y1, side, p, tab, q, j, h, cross, mbr, rec)
+        if S(deferred):
+            if trial == 1:  # the trial accepted as it was: its tangents (deferred, the loop left Y as it was)
+                Yn = Y1
+        return xn, fn, Yn, sd, st
+
+    @ti.func
+    def crossing_loop(x, f0, x1, f1, Y, Y1, side, p, tab: ti.template(), q, j, h, cross: ti.template(), mbr, rec):
+        """:func:`crossing_path`, also returning 1 when the trial step was accepted as it was
+        (the hull test failed, the cubics have no root); deferred, the tangents are then still
+        ``Y``, the step's start (the caller moves them along the trial).
 
         One loop, one sub-step per iteration. phase 0: test the trial over the
         remainder; 1: sub-step to the candidate crossing time s, then a Newton
-        update of s (or the crossing); 3: trial sub-step over the remainder."""
+        update of s (or the crossing); 3: trial sub-step over the remainder.
+        ``deferred`` (many tangent columns): the sub-steps move the state only; the
+        tangents follow an accepted sub-step (to a crossing, or the last remainder)
+        from its stage states, once, so rejected trials and Newton iterates cost no
+        tangent work and the loop carries one matrix, not two."""
         xo, fo, Yo = x, f0, Y
         # the latest sub-step's end (at first the trial's): phase 0 tests it as the trial over the
         # remainder; phases 1 and 3 overwrite it first, so no separate trial copy is kept
-        xs, fs, Ys = x1, f1, Y1
+        xs, fs = x1, f1
+        Ys = _unless_deferred(Y1)  # the latest sub-step's tangents (deferred: none)
+        # deferred: the latest sub-step's stage states, terms and length (its tangents follow it once accepted)
+        XSl = ti.Matrix.zero(ti.f64, 4 if deferred else 1, ns if deferred else 1)
+        cml = ti.Vector([0.0 for _i in S(range(nt))], dt=ti.f64)
+        csl = cml
+        lnl = 0.0
+        nsub = 0
+        trial = 0
         co = row(tab, q, 2 * j)
         cs = co
         tc = 0.0
@@ -802,16 +908,29 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
                     ln = h - tc
                 cm = terms_in_step(tab, q, j, tc + 0.5 * ln, h, p)
                 cs = terms_in_step(tab, q, j, tc + ln, h, p)
-                xs, Ys = rk4(xo, fo, Yo, co, cm, cs, side, p, ln)
+                if S(deferred):
+                    xs, XSl = rk4_stages(xo, fo, co, cm, cs, side, p, ln)
+                    cml, csl, lnl = cm, cs, ln
+                    nsub += 1
+                else:
+                    xs, Ys = rk4(xo, fo, Yo, co, cm, cs, side, p, ln)
                 fs = frhs(xs, cs, side, p)
                 if phase == 3:
                     phase = 0
             cross_now = 0
+            tan_now = 0
             if phase == 0:
                 rem = h - tc
                 th, kb = earliest(xo, fo, xs, fs, side, p, rem)
                 if kb < 0:
-                    xo, fo, Yo = xs, fs, Ys
+                    if S(deferred):
+                        xo, fo = xs, fs
+                        if nsub > 0:
+                            tan_now = 1
+                        else:
+                            trial = 1
+                    else:
+                        xo, fo, Yo = xs, fs, Ys
                     done = 1
                 else:
                     s = th * rem
@@ -836,8 +955,14 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
                         nit += 1
                 else:
                     cross_now = 1
+            if S(deferred):
+                if tan_now == 1 or cross_now == 1:  # (extrap is 0 with tangents: the accepted sub-step is the latest)
+                    Yo = tangent_along(XSl, Yo, co, cml, csl, side, p, lnl)
             if cross_now == 1:
-                xo, fo, side, Yo = cross_apply(kb, xs, fs, cs, side, p, Ys, cross, mbr, rec)
+                if S(deferred):
+                    xo, fo, side, Yo = cross_apply(kb, xs, fs, cs, side, p, Yo, cross, mbr, rec)
+                else:
+                    xo, fo, side, Yo = cross_apply(kb, xs, fs, cs, side, p, Ys, cross, mbr, rec)
                 co = cs
                 tc += s
                 nev += 1
@@ -849,23 +974,41 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
                     status = FLAG_EVENTS
         if done == 0:
             status = FLAG_EVENTS
-        return xo, fo, Yo, side, status
+        return xo, fo, Yo, side, status, trial
 
     @ti.func
     def step_member(x, k1, Y, side, p, tab: ti.template(), q, j, h, cross: ti.template(), mbr, rec,
                     aff: ti.template(), affine: ti.template()):
         """Step j of one member: RK4 on the table (or its affine map, ``affine``),
-        hull test, crossing path if needed."""
+        hull test, crossing path if needed. ``deferred``: the tangents after the
+        hull test, from the stage states (or M Y), unless the crossing path moved them."""
         x1, Y1 = x, Y
-        if S(affine):
+        c0, ch, c1 = row(tab, q, 2 * j), row(tab, q, 2 * j + 1), row(tab, q, 2 * j + 2)
+        XS = ti.Matrix.zero(ti.f64, 4 if deferred else 1, ns if deferred else 1)
+        if S(deferred):
+            if S(affine):
+                x1 = affine_state(aff, q, j, side, x)
+            else:
+                x1, XS = rk4_stages(x, k1, c0, ch, c1, side, p, h)
+        elif S(affine):
             x1, Y1 = affine_step(aff, q, j, side, x, Y)
         else:
-            x1, Y1 = rk4(x, k1, Y, row(tab, q, 2 * j), row(tab, q, 2 * j + 1), row(tab, q, 2 * j + 2), side, p, h)
-        f1 = frhs(x1, row(tab, q, 2 * j + 2), side, p)
+            x1, Y1 = rk4(x, k1, Y, c0, ch, c1, side, p, h)
+        f1 = frhs(x1, c1, side, p)
         st = 0
+        smooth = 1
         if S(nsf > 0):
             if hull_fails(x, k1, x1, f1, side, p, h) == 1:
-                x1, f1, Y1, side, st = crossing_path(x, k1, x1, f1, Y, Y1, side, p, tab, q, j, h, cross, mbr, rec)
+                xc, fc, Yc, sc, st, trial = crossing_loop(x, k1, x1, f1, Y, Y1, side, p, tab, q, j, h, cross, mbr,
+                                                          rec)
+                smooth = trial
+                x1, f1, Y1, side = xc, fc, Yc, sc
+        if S(deferred):
+            if smooth == 1:  # the step as the smooth path took it: its tangents (the side is unchanged)
+                if S(affine):
+                    Y1 = affine_tangent(aff, q, j, side, Y)
+                else:
+                    Y1 = tangent_along(XS, Y, c0, ch, c1, side, p, h)
         return x1, f1, Y1, side, st
 
     ncombo = 2 ** nsf
@@ -882,18 +1025,31 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
     @ti.func
     def affine_step(aff: ti.template(), q, j, side, x, Y):
         """RK4 step j of a piecewise-affine model from its table: M x + v, M Y."""
+        Yn = Y
+        if S(ntan > 0):
+            Yn = affine_tangent(aff, q, j, side, Y)
+        return affine_state(aff, q, j, side, x), Yn
+
+    @ti.func
+    def affine_state(aff: ti.template(), q, j, side, x):
+        """The state part of :func:`affine_step`: M x + v."""
         cb = combo_of(side)
         xn = ti.Vector([aff[q, j, cb, ns * ns + _i] for _i in S(range(ns))], dt=ti.f64)
         for i, m in S(ti.ndrange(ns, ns)):
             xn[i] += aff[q, j, cb, i * ns + m] * x[m]
+        return xn
+
+    @ti.func
+    def affine_tangent(aff: ti.template(), q, j, side, Y):
+        """The tangent part of :func:`affine_step`: M Y."""
+        cb = combo_of(side)
         Yn = Y
-        if S(ntan > 0):
-            for i, c in S(ti.ndrange(ns, nY)):
-                acc = 0.0
-                for m in S(range(ns)):
-                    acc += aff[q, j, cb, i * ns + m] * Y[m, c]
-                Yn[i, c] = acc
-        return xn, Yn
+        for i, c in S(ti.ndrange(ns, nY)):
+            acc = 0.0
+            for m in S(range(ns)):
+                acc += aff[q, j, cb, i * ns + m] * Y[m, c]
+            Yn[i, c] = acc
+        return Yn
 
     @ti.func
     def affine_row(aff: ti.template(), q, j):
@@ -966,5 +1122,6 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
         gk=gk, rk=rk, row=row, terms_in_step=terms_in_step, rk4=rk4, rk4_plain=rk4_plain, side_of=side_of,
         plain_step=plain_step,
         hull_fails=hull_fails, first_negative=first_negative, cross_apply=cross_apply,
-        crossing_path=crossing_path, step_member=step_member, health=health, direct=direct,
+        crossing_path=crossing_path, crossing_loop=crossing_loop, step_member=step_member, health=health,
+        direct=direct, deferred=deferred, rk4_stages=rk4_stages, tangent_along=tangent_along,
         affine_step=affine_step, affine_row=affine_row, affine_apply=affine_apply, affine_kernel=affine_kernel, ncombo=ncombo, naff=naff)

@@ -54,7 +54,25 @@ def _build(model, N, ntan, locate, max_events, diverge_at, exact=False, direct=F
         """Tangent bookkeeping at a period end: log growth, renormalised
         tangent, this period's monodromy (ntan == ns)."""
         nrm = 1.0
-        if S(ntan == ns):
+        if S(ntan == ns and pc.deferred):
+            # many columns: runtime loops over the matrix (the same sums in the same order as
+            # Y @ lv; unrolled, these copies were a sixth of planetary001p's full-tangent kernel)
+            lw = lv
+            for i in range(ns):
+                a = 0.0
+                for jj in range(ns):
+                    a += Y[i, jj] * lv[jj]
+                lw[i] = a
+            nrm = lw.norm()
+            lv = lw / nrm
+            if S(mono_all):
+                if rec >= 0:
+                    for i, jj in ti.ndrange(ns, ns):
+                        mono[mbr, rec, i, jj] = Y[i, jj]
+            else:
+                for i, jj in ti.ndrange(ns, ns):
+                    mono[mbr, i, jj] = Y[i, jj]
+        elif S(ntan == ns):
             lv = Y @ lv
             nrm = lv.norm()
             lv = lv / nrm
@@ -93,7 +111,10 @@ def _build(model, N, ntan, locate, max_events, diverge_at, exact=False, direct=F
             for per in range(ntr + M):
                 if fl == 0:
                     rec = per - ntr
-                    if S(ntan == ns):
+                    if S(ntan == ns and pc.deferred):
+                        for i, jj in ti.ndrange(ns, ns):
+                            Y[i, jj] = ti.select(i == jj, 1.0, 0.0)
+                    elif S(ntan == ns):
                         Y = ti.Matrix.identity(ti.f64, ns)
                     for j in range(N):
                         if fl == 0:

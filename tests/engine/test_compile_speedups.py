@@ -109,43 +109,70 @@ def test_element_views_inside_a_kernel():
 
 
 _COLUMN_LOOP = r"""
-import sys, numpy as np
+import json, sys, numpy as np
 import gearti.kernels.builder as b
-b.TANGENT_UNROLL = int(sys.argv[1])    # 0: every tangent column in the runtime loop
+b.TANGENT_UNROLL = int(sys.argv[1])    # columns above it: the runtime column loop and deferred tangents
+case = json.loads(sys.argv[3])
 from gearti.integrate import Scheme
 from gearti.models import get_model
 from gearti.kernels.ensemble import run_ensemble
-m = get_model("multistate003")          # impacts: a reset with its own Jacobian in the saltation
-P = m.pack(dict(w=0.76, xi=0.05, kappa=0.25, E=0.12, D=1.0, R=0.9, friction=1, sepdamp=0.0, F=0.02))
-x0 = np.array([[1.02, 0.0], [1.0, 0.1], [0.9, -0.2]])
-r = run_ensemble(m, np.repeat(P[None], 3, 0), x0, Scheme(steps_per_period=256, transient=100, record=12, tangent=2),
-                 monodromies=True)
+m = get_model(case["model"])
+P = m.pack(dict(m.defaults(), **case["params"]))
+x0 = np.array(case["x0"])
+nt = case.get("tangent", m.n_state)
+r = run_ensemble(m, np.repeat(P[None], len(x0), 0), x0,
+                 Scheme(steps_per_period=case["N"], transient=case["transient"], record=case["record"],
+                        tangent=nt), monodromies=nt == m.n_state)
 np.savez(sys.argv[2], **{k: v for k, v in r.items() if isinstance(v, np.ndarray)})
 """
 
+# (case, TANGENT_UNROLL for the deferred columns, for the unrolled ones, least crossings)
+_DEFERRED_CASES = {
+    # impacts: a reset with its own Jacobian in the saltation (the only models with a reset have 2 states)
+    "multistate003": (dict(model="multistate003", N=256, transient=0, record=10,
+                           params=dict(w=0.76, xi=0.05, kappa=0.25, E=0.12, D=1.0, R=0.9, friction=1, sepdamp=0.0,
+                                       F=0.02),
+                           x0=[[1.02, 0.0], [1.0, 0.1], [0.9, -0.2]]), 0, 2, 20),
+    # 4 states, 4 surfaces: the meshes separate and hit back sides every period (seed 001's study point)
+    "planetary001": (dict(model="planetary001", N=192, transient=20, record=6,
+                          params=dict(Fs=0.4, Es=0.2, Er=0.2, bs=0.2, br=0.2, w=1.3),
+                          x0=[[0.2, 0.1, 0.0, 0.0], [0.0, 0.3, 0.1, -0.1]]), 2, 4, 20),
+    # 10 states: the stage loop (STAGE_LOOP_STATES); one column, deferred only with TANGENT_UNROLL = 0
+    "helical002": (dict(model="helical002", N=128, transient=2, record=6, params=dict(w=1.5, E=0.4, xi=0.02),
+                        tangent=1,
+                        x0=[[0.3, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                            [0.1, -0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.1]]), 0, 2, 10),
+}
 
-def test_tangent_column_loop_equals_unrolled_columns(tmp_path):
-    """The column loop (more than TANGENT_UNROLL tangent columns: the RK4 of the columns and the
-    saltation, reset Jacobian included, column by column) gives the unrolled columns' monodromies
-    through impacts. Models with a reset have two states, so only this test runs that loop with a
-    reset: a fresh process with TANGENT_UNROLL = 0 against one with the default."""
+
+@pytest.mark.parametrize("name", sorted(_DEFERRED_CASES))
+def test_deferred_tangent_columns_equal_unrolled_columns(tmp_path, name):
+    """Deferred tangents (more than TANGENT_UNROLL columns: the state steps first, the columns
+    follow each accepted sub-step from its stage states, column by column in a runtime loop, the
+    saltation too) give the monodromies of the unrolled columns, which are integrated beside the
+    state at every trial and Newton sub-step, through the same crossings. Two fresh processes
+    with different TANGENT_UNROLL: the same algorithm written two ways."""
+    import json
     import os
     import subprocess
     import sys
 
+    case, deferred, unrolled, least = _DEFERRED_CASES[name]
     out = {}
-    for unroll in (0, 2):
+    for unroll in (deferred, unrolled):
         f = tmp_path / f"u{unroll}.npz"
         env = dict(os.environ, GEARTI_TI_CACHE="0")
-        r = subprocess.run([sys.executable, "-c", _COLUMN_LOOP, str(unroll), str(f)], env=env, cwd=tmp_path,
-                           capture_output=True, text=True, timeout=600)
+        r = subprocess.run([sys.executable, "-c", _COLUMN_LOOP, str(unroll), str(f), json.dumps(case)], env=env,
+                           cwd=tmp_path, capture_output=True, text=True, timeout=600)
         assert r.returncode == 0, r.stderr[-2000:]
         out[unroll] = np.load(f)
-    a, b = out[0], out[2]
-    assert a["crossings"].sum() > 20 and (a["crossings"] == b["crossings"]).all()  # impacts, the same ones
+    a, b = out[deferred], out[unrolled]
+    assert a["crossings"].sum() > least and (a["crossings"] == b["crossings"]).all()  # the same crossings
     assert (a["flag"] == 0).all()
-    np.testing.assert_allclose(a["monodromy"], b["monodromy"], rtol=0, atol=1e-9 * np.abs(b["monodromy"]).max())
-    np.testing.assert_allclose(a["strobe"], b["strobe"], rtol=0, atol=1e-12)
+    for k in ("monodromy", "monodromy_periods") if "monodromy" in a else ("lle",):
+        np.testing.assert_allclose(a[k], b[k], rtol=0, atol=1e-9 * np.abs(b[k]).max())
+    # (the impact orbit amplifies rounding: 1e-15 at its first crossings, 3e-13 after 10 periods)
+    np.testing.assert_allclose(a["strobe"], b["strobe"], rtol=0, atol=1e-11)
 
 
 def test_memo_sees_every_line_of_a_multi_line_node():
