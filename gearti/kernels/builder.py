@@ -37,15 +37,16 @@ the model-dependent functions that the ensemble, lane and basin kernels
   times;
 * ``step_member``: a fast step plus, when needed, the crossing path;
 * deferred tangents (more than ``TANGENT_UNROLL`` columns: full tangent
-  matrices, continuation's monodromies): the state steps first
-  (``rk4_stages``, which also returns the stage states, or ``affine_state``),
-  and the columns follow a step or sub-step only once it is accepted
-  (``tangent_along``, column by column, or ``affine_tangent``): after the
-  hull test, after a crossing is located, after the last remainder. The
-  trial step and the Newton iterates of a crossing then cost no tangent work,
-  and the crossing loop carries one tangent matrix instead of two (planetary001p,
-  16 x 16: a quarter less code to compile, 28 % less run time at 5 crossings
-  per member-period, docs/engine.md);
+  matrices, continuation's monodromies): in the crossing path the sub-steps
+  move the state only (``rk4_stages``, which also keeps the stage states),
+  and the columns follow a sub-step only once it is accepted
+  (``tangent_along``, column by column): the sub-step that ends on the
+  surface, and the last remainder. The Newton iterates then cost no tangent
+  work and the loop carries one tangent matrix instead of two. From
+  ``DEFER_SMOOTH_STATES`` states the smooth step's columns follow it too,
+  after its hull test (``affine_state`` / ``affine_tangent`` for step maps).
+  planetary001p, 16 x 16: a fifth less code to compile, a third less run
+  time at 15 crossings per member-period (docs/engine.md);
 * ``health``: the non-finite / diverged flag.
 
 Cost of a crossing. The terms inside the step come from the table (no
@@ -97,6 +98,10 @@ NEWTON_STOP = 1e-14  # true-step Newton stops below this fraction of the remaini
 NEWTON_EXTRAP = 1e-6  # smaller Newton updates are applied to first order (no further sub-step)
 TANGENT_UNROLL = 2   # tangent columns unrolled at trace time; more run in a loop
 STAGE_LOOP_STATES = 10  # from this many states the RK4 stages run in a loop (the model inlined once: compile time)
+# from this many states a full tangent matrix follows the smooth step after its hull test (deferred), not
+# beside its stages: full-tangent runs, bearing004 (20 states) 15 % faster, helical002 (10) 10 % and
+# planetary001 (4) 16 % slower deferred (benchmarks/full_tangent.py, docs/engine.md)
+DEFER_SMOOTH_STATES = 16
 LAGRANGE_NODES = (-2, -1, 0, 1, 2, 3)  # half-step table rows around step j (row 2j + m)
 
 
@@ -417,6 +422,8 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
     # many tangent columns: the state steps first, the tangents follow accepted (sub-)steps only
     # (compile time and run time; "deferred tangents" in the module docstring)
     deferred = ntan > TANGENT_UNROLL
+    # ... and from DEFER_SMOOTH_STATES states the smooth step's as well (after its hull test)
+    defer_smooth = deferred and ns >= DEFER_SMOOTH_STATES
     direct = exact or direct
     reset = model.has_own("on_cross")   # else the reset is the identity
     den = [math.prod(m - n for n in LAGRANGE_NODES if n != m) for m in LAGRANGE_NODES]
@@ -980,12 +987,12 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
     def step_member(x, k1, Y, side, p, tab: ti.template(), q, j, h, cross: ti.template(), mbr, rec,
                     aff: ti.template(), affine: ti.template()):
         """Step j of one member: RK4 on the table (or its affine map, ``affine``),
-        hull test, crossing path if needed. ``deferred``: the tangents after the
+        hull test, crossing path if needed. ``defer_smooth``: the tangents after the
         hull test, from the stage states (or M Y), unless the crossing path moved them."""
         x1, Y1 = x, Y
         c0, ch, c1 = row(tab, q, 2 * j), row(tab, q, 2 * j + 1), row(tab, q, 2 * j + 2)
-        XS = ti.Matrix.zero(ti.f64, 4 if deferred else 1, ns if deferred else 1)
-        if S(deferred):
+        XS = ti.Matrix.zero(ti.f64, 4 if defer_smooth else 1, ns if defer_smooth else 1)
+        if S(defer_smooth):
             if S(affine):
                 x1 = affine_state(aff, q, j, side, x)
             else:
@@ -999,11 +1006,15 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
         smooth = 1
         if S(nsf > 0):
             if hull_fails(x, k1, x1, f1, side, p, h) == 1:
-                xc, fc, Yc, sc, st, trial = crossing_loop(x, k1, x1, f1, Y, Y1, side, p, tab, q, j, h, cross, mbr,
-                                                          rec)
-                smooth = trial
-                x1, f1, Y1, side = xc, fc, Yc, sc
-        if S(deferred):
+                if S(defer_smooth):
+                    xc, fc, Yc, sc, st, trial = crossing_loop(x, k1, x1, f1, Y, Y1, side, p, tab, q, j, h, cross,
+                                                              mbr, rec)
+                    smooth = trial
+                    x1, f1, Y1, side = xc, fc, Yc, sc
+                else:
+                    x1, f1, Y1, side, st = crossing_path(x, k1, x1, f1, Y, Y1, side, p, tab, q, j, h, cross, mbr,
+                                                         rec)
+        if S(defer_smooth):
             if smooth == 1:  # the step as the smooth path took it: its tangents (the side is unchanged)
                 if S(affine):
                     Y1 = affine_tangent(aff, q, j, side, Y)

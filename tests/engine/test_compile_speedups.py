@@ -111,7 +111,7 @@ def test_element_views_inside_a_kernel():
 _COLUMN_LOOP = r"""
 import json, sys, numpy as np
 import gearti.kernels.builder as b
-b.TANGENT_UNROLL = int(sys.argv[1])    # columns above it: the runtime column loop and deferred tangents
+b.TANGENT_UNROLL, b.DEFER_SMOOTH_STATES = json.loads(sys.argv[1])  # columns above it: deferred tangents
 case = json.loads(sys.argv[3])
 from gearti.integrate import Scheme
 from gearti.models import get_model
@@ -126,32 +126,37 @@ r = run_ensemble(m, np.repeat(P[None], len(x0), 0), x0,
 np.savez(sys.argv[2], **{k: v for k, v in r.items() if isinstance(v, np.ndarray)})
 """
 
-# (case, TANGENT_UNROLL for the deferred columns, for the unrolled ones, least crossings)
+# (case, (TANGENT_UNROLL, DEFER_SMOOTH_STATES) for the deferred columns, the same for the unrolled ones
+# beside the stages, least crossings)
+_MS003 = dict(model="multistate003", N=256, transient=0, record=10,
+              params=dict(w=0.76, xi=0.05, kappa=0.25, E=0.12, D=1.0, R=0.9, friction=1, sepdamp=0.0, F=0.02),
+              x0=[[1.02, 0.0], [1.0, 0.1], [0.9, -0.2]])
+_H002 = dict(model="helical002", N=128, transient=2, record=6, params=dict(w=1.5, E=0.4, xi=0.02), tangent=1,
+             x0=[[0.3, 0.1] + [0.0] * 8, [0.1, -0.2] + [0.0] * 7 + [0.1]])
 _DEFERRED_CASES = {
-    # impacts: a reset with its own Jacobian in the saltation (the only models with a reset have 2 states)
-    "multistate003": (dict(model="multistate003", N=256, transient=0, record=10,
-                           params=dict(w=0.76, xi=0.05, kappa=0.25, E=0.12, D=1.0, R=0.9, friction=1, sepdamp=0.0,
-                                       F=0.02),
-                           x0=[[1.02, 0.0], [1.0, 0.1], [0.9, -0.2]]), 0, 2, 20),
+    # impacts: a reset with its own Jacobian in the saltation (the only models with a reset have 2 states);
+    # the crossing path deferred, then the smooth step too (its step maps: affine_state, affine_tangent)
+    "multistate003": (_MS003, (0, 16), (2, 16), 20),
+    "multistate003-smooth": (_MS003, (0, 0), (2, 16), 20),
     # 4 states, 4 surfaces: the meshes separate and hit back sides every period (seed 001's study point)
     "planetary001": (dict(model="planetary001", N=192, transient=20, record=6,
                           params=dict(Fs=0.4, Es=0.2, Er=0.2, bs=0.2, br=0.2, w=1.3),
-                          x0=[[0.2, 0.1, 0.0, 0.0], [0.0, 0.3, 0.1, -0.1]]), 2, 4, 20),
-    # 10 states: the stage loop (STAGE_LOOP_STATES); one column, deferred only with TANGENT_UNROLL = 0
-    "helical002": (dict(model="helical002", N=128, transient=2, record=6, params=dict(w=1.5, E=0.4, xi=0.02),
-                        tangent=1,
-                        x0=[[0.3, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                            [0.1, -0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.1]]), 0, 2, 10),
+                          x0=[[0.2, 0.1, 0.0, 0.0], [0.0, 0.3, 0.1, -0.1]]), (2, 16), (4, 16), 20),
+    # 10 states: the stage loop (STAGE_LOOP_STATES); one column, deferred only with TANGENT_UNROLL = 0;
+    # then the smooth step's stage loop deferred too (rk4_stages, tangent_along)
+    "helical002": (_H002, (0, 16), (2, 16), 10),
+    "helical002-smooth": (_H002, (0, 0), (2, 16), 10),
 }
 
 
 @pytest.mark.parametrize("name", sorted(_DEFERRED_CASES))
 def test_deferred_tangent_columns_equal_unrolled_columns(tmp_path, name):
-    """Deferred tangents (more than TANGENT_UNROLL columns: the state steps first, the columns
-    follow each accepted sub-step from its stage states, column by column in a runtime loop, the
-    saltation too) give the monodromies of the unrolled columns, which are integrated beside the
-    state at every trial and Newton sub-step, through the same crossings. Two fresh processes
-    with different TANGENT_UNROLL: the same algorithm written two ways."""
+    """Deferred tangents (more than TANGENT_UNROLL columns: the crossing path's sub-steps move the
+    state, the columns follow each accepted sub-step from its stage states, column by column in a
+    runtime loop, the saltation too; from DEFER_SMOOTH_STATES states also the smooth step's) give
+    the monodromies of the unrolled columns, which are integrated beside the state at every trial
+    and Newton sub-step, through the same crossings. Two fresh processes with different
+    TANGENT_UNROLL and DEFER_SMOOTH_STATES: the same algorithm written two ways."""
     import json
     import os
     import subprocess
@@ -159,13 +164,13 @@ def test_deferred_tangent_columns_equal_unrolled_columns(tmp_path, name):
 
     case, deferred, unrolled, least = _DEFERRED_CASES[name]
     out = {}
-    for unroll in (deferred, unrolled):
-        f = tmp_path / f"u{unroll}.npz"
+    for settings in (deferred, unrolled):
+        f = tmp_path / f"u{settings[0]}_{settings[1]}.npz"
         env = dict(os.environ, GEARTI_TI_CACHE="0")
-        r = subprocess.run([sys.executable, "-c", _COLUMN_LOOP, str(unroll), str(f), json.dumps(case)], env=env,
-                           cwd=tmp_path, capture_output=True, text=True, timeout=600)
+        r = subprocess.run([sys.executable, "-c", _COLUMN_LOOP, json.dumps(settings), str(f), json.dumps(case)],
+                           env=env, cwd=tmp_path, capture_output=True, text=True, timeout=600)
         assert r.returncode == 0, r.stderr[-2000:]
-        out[unroll] = np.load(f)
+        out[settings] = np.load(f)
     a, b = out[deferred], out[unrolled]
     assert a["crossings"].sum() > least and (a["crossings"] == b["crossings"]).all()  # the same crossings
     assert (a["flag"] == 0).all()
