@@ -2,12 +2,13 @@
 member-steps/s of ``run_ensemble(..., Scheme(tangent=n_state), monodromies=True)``, one thread,
 for the models with many tangent columns, at parameters where their orbits cross surfaces.
 
-    GEARTI_THREADS=1 python benchmarks/full_tangent.py [--members 16] [--periods 4] [--repeat 3] [CASES]
+    GEARTI_THREADS=1 python benchmarks/full_tangent.py [--members M] [--periods 4] [--repeat 3] [CASES]
     GEARTI_THREADS=1 PYTHONPATH=/path/to/other/checkout python benchmarks/full_tangent.py   # another engine
 
 A case is a model name (``planetary001p``, ``planetary001``, ``helical002``, ``bearing004``,
 ``multistate003``). Each case: one call to compile (not timed here: ``compile_time.py CASE:tn``),
-then the best of ``--repeat`` CPU times of ``--members`` members x ``--periods`` (transient) +
+then the best of ``--repeat`` CPU times of ``--members`` members (default: the case's own, for a
+run of 0.1-3 s) x ``--periods`` (transient) +
 ``--periods`` (recorded) periods, the kernel compiled as a long run's (light only for the models
 that always compile light). Reports member-steps/s, the crossings per member-period and the
 flagged members, one JSON line per case; ``--out`` collects them.
@@ -20,14 +21,15 @@ from pathlib import Path
 
 import numpy as np
 
-# (steps per period, parameters over the defaults): orbits that cross every period where the model has surfaces
+# (steps per period, parameters over the defaults, members): orbits that cross every period where the
+# model has surfaces; members for runs of about 0.1-3 s of CPU
 CASES = {
-    "planetary001p": (192, dict(Fs=0.4, Es=0.2, Er=0.2, bs=0.2, br=0.2, w=1.3)),
-    "planetary001": (192, dict(Fs=0.4, Es=0.2, Er=0.2, bs=0.2, br=0.2, w=1.3)),
-    "helical002": (128, dict(w=1.5, E=0.4, xi=0.02)),
-    "bearing004": (2048, {}),  # no surfaces: the smooth step's tangents only
+    "planetary001p": (192, dict(Fs=0.4, Es=0.2, Er=0.2, bs=0.2, br=0.2, w=1.3), 16),
+    "planetary001": (192, dict(Fs=0.4, Es=0.2, Er=0.2, bs=0.2, br=0.2, w=1.3), 512),
+    "helical002": (128, dict(w=1.5, E=0.4, xi=0.02), 512),
+    "bearing004": (2048, {}, 8),  # no surfaces: the smooth step's tangents only
     "multistate003": (256, dict(w=0.76, xi=0.05, kappa=0.25, E=0.12, D=1.0, R=0.9, friction=1, sepdamp=0.0,
-                                F=0.02)),
+                                F=0.02), 4096),
 }
 
 
@@ -38,7 +40,8 @@ def run_case(name, members, periods, repeat):
     from gearti.models import get_model
 
     m = get_model(name)
-    N, params = CASES[name]
+    N, params, default_members = CASES[name]
+    members = members or default_members
     P = m.pack(dict(m.defaults(), **params))[None]
     rng = np.random.default_rng(1)
     x0 = 0.3 * (1 + 0.2 * rng.standard_normal((members, m.n_state)))
@@ -63,7 +66,7 @@ def run_case(name, members, periods, repeat):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("cases", nargs="*", default=list(CASES))
-    ap.add_argument("--members", type=int, default=16)
+    ap.add_argument("--members", type=int, default=0, help="members per case (default: the case's own)")
     ap.add_argument("--periods", type=int, default=4)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", default=None, help="write the rows as JSON here")
@@ -71,9 +74,9 @@ def main():
     bad = [c for c in a.cases if c not in CASES]
     if bad:
         ap.error(f"unknown case(s) {bad}; valid: {', '.join(CASES)}")
-    for k in ("members", "periods", "repeat"):
-        if getattr(a, k) < 1:
-            ap.error(f"--{k} must be at least 1, got {getattr(a, k)}")
+    for k, least in (("members", 0), ("periods", 1), ("repeat", 1)):
+        if getattr(a, k) < least:
+            ap.error(f"--{k} must be at least {least}, got {getattr(a, k)}")
     rows = []
     for c in a.cases:
         row = run_case(c, a.members, a.periods, a.repeat)
