@@ -1075,21 +1075,32 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
         return ti.select(side[k], _pick(AR, side, i, k - 1, base | (1 << k)), _pick(AR, side, i, k - 1, base))
 
     @ti.func
-    def affine_apply(AR, side, x, Y):
-        """:func:`affine_step` from a row read by :func:`affine_row` (lane kernel)."""
+    def affine_coefs(AR, side):
+        """The coefficients of the side combination of ``side`` from a row read by
+        :func:`affine_row`, by the tree of selects (the same instructions in every lane)."""
         A = [[AR[_c, _i] for _i in S(range(naff))] for _c in S(range(ncombo))]
         up = [side[_k] > 0.0 for _k in S(range(nsf))]
-        xn = ti.Vector([_pick(A, up, ns * ns + _i, nsf - 1, 0) for _i in S(range(ns))], dt=ti.f64)
+        return ti.Vector([_pick(A, up, _i, nsf - 1, 0) for _i in S(range(naff))], dt=ti.f64)
+
+    @ti.func
+    def affine_by(cf, x, Y):
+        """One step map from its coefficients ``cf`` (naff: M row by row, then v): M x + v, M Y."""
+        xn = ti.Vector([cf[ns * ns + _i] for _i in S(range(ns))], dt=ti.f64)
         for i, m in S(ti.ndrange(ns, ns)):
-            xn[i] += _pick(A, up, i * ns + m, nsf - 1, 0) * x[m]
+            xn[i] += cf[i * ns + m] * x[m]
         Yn = Y
         if S(ntan > 0):
             for i, c in S(ti.ndrange(ns, nY)):
                 acc = 0.0
                 for m in S(range(ns)):
-                    acc += _pick(A, up, i * ns + m, nsf - 1, 0) * Y[m, c]
+                    acc += cf[i * ns + m] * Y[m, c]
                 Yn[i, c] = acc
         return xn, Yn
+
+    @ti.func
+    def affine_apply(AR, side, x, Y):
+        """:func:`affine_step` from a row read by :func:`affine_row` (lane kernel)."""
+        return affine_by(affine_coefs(AR, side), x, Y)
 
     @ti.kernel
     def affine_kernel(tab: ti.types.ndarray(), P: ti.types.ndarray(), Hs: ti.types.ndarray(),
@@ -1135,4 +1146,5 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
         hull_fails=hull_fails, first_negative=first_negative, cross_apply=cross_apply,
         crossing_path=crossing_path, crossing_loop=crossing_loop, step_member=step_member, health=health,
         direct=direct, deferred=deferred, rk4_stages=rk4_stages, tangent_along=tangent_along,
-        affine_step=affine_step, affine_row=affine_row, affine_apply=affine_apply, affine_kernel=affine_kernel, ncombo=ncombo, naff=naff)
+        affine_step=affine_step, affine_row=affine_row, affine_apply=affine_apply, affine_coefs=affine_coefs, affine_by=affine_by,
+        combo_of=combo_of, affine_kernel=affine_kernel, ncombo=ncombo, naff=naff)

@@ -228,9 +228,29 @@ def _build(model, N, ntan, locate, max_events, diverge_at, L, exact, direct=Fals
                     # the smooth step of every lane, branch-free and inline: as a ti.func returning
                     # the lane matrices it ran 2x slower (benchmarks/crossing_cost.py, smooth rows)
                     c0, ch, c1 = pc.row(tab, q, 2 * j), pc.row(tab, q, 2 * j + 1), pc.row(tab, q, 2 * j + 2)
-                    AR = ti.Matrix.zero(ti.f64, pc.ncombo, pc.naff)
+                    CF = ti.Matrix.zero(ti.f64, L if affine else 1, pc.naff if affine else 1)
                     if S(affine):
-                        AR = pc.affine_row(aff, q, j)
+                        # every lane's step-map coefficients; when the lanes share one side combination
+                        # (members of a point on one attractor mostly do) its row is read once for all,
+                        # without the per-lane tree of selects (AVX2 blends: without AVX-512 the tree cost
+                        # as much as the map, benchmarks/map_floor.py)
+                        # (a lane that is done, flagged or padding, takes whatever it is given: its step is
+                        # discarded)
+                        cb0 = pc.combo_of(lane(S_, 0, nsf))
+                        uni = 1
+                        for l in S(range(1, L)):
+                            uni = ti.select(pc.combo_of(lane(S_, l, nsf)) == cb0 or FL[l] != 0, uni, 0)
+                        if uni == 1:
+                            for i in S(range(pc.naff)):
+                                v = aff[q, j, cb0, i]
+                                for l in S(range(L)):
+                                    CF[l, i] = v
+                        else:
+                            AR = pc.affine_row(aff, q, j)
+                            for l in S(range(L)):
+                                cf = pc.affine_coefs(AR, lane(S_, l, nsf))
+                                for i in S(range(pc.naff)):
+                                    CF[l, i] = cf[i]
                     X1 = ti.Matrix.zero(ti.f64, L, ns)
                     F1 = ti.Matrix.zero(ti.f64, L, ns)
                     Y1 = Yl
@@ -242,7 +262,7 @@ def _build(model, N, ntan, locate, max_events, diverge_at, L, exact, direct=Fals
                         if S(locate or nsf == 0):
                             x1, y1 = x, lane_Y(Yl, l)
                             if S(affine):  # piecewise-affine model: the step's map from the table
-                                x1, y1 = pc.affine_apply(AR, sd, x, y1)
+                                x1, y1 = pc.affine_by(lane(CF, l, pc.naff), x, y1)
                             else:
                                 x1, y1 = pc.rk4(x, k1, y1, c0, ch, c1, sd, p, h)
                             f1 = pc.frhs(x1, c1, sd, p)
