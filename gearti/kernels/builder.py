@@ -99,7 +99,7 @@ NEWTON_EXTRAP = 1e-6  # smaller Newton updates are applied to first order (no fu
 TANGENT_UNROLL = 2   # tangent columns unrolled at trace time; more run in a loop
 STAGE_LOOP_STATES = 10  # from this many states the RK4 stages run in a loop (the model inlined once: compile time)
 # from this many states a full tangent matrix follows the smooth step after its hull test (deferred), not
-# beside its stages: full-tangent runs, bearing004 (20 states) 15 % faster, helical002 (10) 10 % and
+# beside its stages: full-tangent runs, bearing004 (20 states) 10-30 % faster, helical002 (10) 10 % and
 # planetary001 (4) 16 % slower deferred (benchmarks/full_tangent.py, docs/engine.md)
 DEFER_SMOOTH_STATES = 16
 LAGRANGE_NODES = (-2, -1, 0, 1, 2, 3)  # half-step table rows around step j (row 2j + m)
