@@ -1006,14 +1006,11 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
         smooth = 1
         if S(nsf > 0):
             if hull_fails(x, k1, x1, f1, side, p, h) == 1:
-                if S(defer_smooth):
-                    xc, fc, Yc, sc, st, trial = crossing_loop(x, k1, x1, f1, Y, Y1, side, p, tab, q, j, h, cross,
-                                                              mbr, rec)
-                    smooth = trial
+                xc, fc, Yc, sc, st, trial = crossing_loop(x, k1, x1, f1, Y, Y1, side, p, tab, q, j, h, cross, mbr,
+                                                          rec)
+                smooth = trial
+                if trial == 0:  # else the trial stands as the smooth step took it (deferred: its tangents below)
                     x1, f1, Y1, side = xc, fc, Yc, sc
-                else:
-                    x1, f1, Y1, side, st = crossing_path(x, k1, x1, f1, Y, Y1, side, p, tab, q, j, h, cross, mbr,
-                                                         rec)
         if S(defer_smooth):
             if smooth == 1:  # the step as the smooth path took it: its tangents (the side is unchanged)
                 if S(affine):
@@ -1097,11 +1094,6 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
                 Yn[i, c] = acc
         return xn, Yn
 
-    @ti.func
-    def affine_apply(AR, side, x, Y):
-        """:func:`affine_step` from a row read by :func:`affine_row` (lane kernel)."""
-        return affine_by(affine_coefs(AR, side), x, Y)
-
     @ti.kernel
     def affine_kernel(tab: ti.types.ndarray(), P: ti.types.ndarray(), Hs: ti.types.ndarray(),
                       aff: ti.types.ndarray()):
@@ -1144,7 +1136,6 @@ def pieces(model, N: int, ntan: int, max_events: int, exact: bool = False, direc
         gk=gk, rk=rk, row=row, terms_in_step=terms_in_step, rk4=rk4, rk4_plain=rk4_plain, side_of=side_of,
         plain_step=plain_step,
         hull_fails=hull_fails, first_negative=first_negative, cross_apply=cross_apply,
-        crossing_path=crossing_path, crossing_loop=crossing_loop, step_member=step_member, health=health,
-        direct=direct, deferred=deferred, rk4_stages=rk4_stages, tangent_along=tangent_along,
-        affine_step=affine_step, affine_row=affine_row, affine_apply=affine_apply, affine_coefs=affine_coefs, affine_by=affine_by,
+        crossing_path=crossing_path, step_member=step_member, health=health, direct=direct, deferred=deferred,
+        affine_step=affine_step, affine_row=affine_row, affine_coefs=affine_coefs, affine_by=affine_by,
         combo_of=combo_of, affine_kernel=affine_kernel, ncombo=ncombo, naff=naff)
